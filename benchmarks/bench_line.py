@@ -3,24 +3,15 @@ import numpy as np
 import pytest
 from PIL import Image, ImageDraw
 
+from rasterjit import bench
 from rasterjit.draw import lines
 
 W, H, N, LENGTH = 1920, 1080, 100_000, 50
 
 
-def random_segments(seed=0):
-    rng = np.random.default_rng(seed)
-    x0 = rng.integers(0, W, N)
-    y0 = rng.integers(0, H, N)
-    angle = rng.uniform(0, 2 * np.pi, N)
-    x1 = np.rint(x0 + LENGTH * np.cos(angle)).astype(np.int64)
-    y1 = np.rint(y0 + LENGTH * np.sin(angle)).astype(np.int64)
-    return np.stack([x0, y0, x1, y1], axis=1)
-
-
 @pytest.mark.benchmark(group="lines-100k")
 def test_rasterjit_lines(benchmark):
-    segs = random_segments()
+    segs = bench.random_segments()
     img = np.zeros((H, W, 3), np.uint8)
     lines(img, segs[:10], (255, 255, 255))  # compile / load from cache
     benchmark(lines, img, segs, (255, 255, 255))
@@ -29,7 +20,7 @@ def test_rasterjit_lines(benchmark):
 
 @pytest.mark.benchmark(group="lines-100k")
 def test_pillow_line_loop(benchmark):
-    segs = random_segments().tolist()
+    segs = bench.random_segments().tolist()
     img = Image.new("RGB", (W, H))
     draw = ImageDraw.Draw(img)
 

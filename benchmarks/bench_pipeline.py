@@ -1,62 +1,51 @@
 """The 3-D pipeline at 1920x1080: lit and unlit spheres of 10k to 4M triangles, a fill case of
-100 large triangles, and one thread against two.
+100 large triangles, and one thread against two, with Mesa's llvmpipe timed in the same run.
 
-Reference: Mesa llvmpipe on a 2-core machine of this kind (DESIGN.md, "Reference data"):
-14 / 36 / 137 / 392 ms for a Lambert-lit sphere of 10k / 100k / 1M / 4M triangles, and about
-750 M fragments/s on large triangles (the fill case's reference time is its fragment count at
-that rate). Our "phong" with one directional light and the default black specular is Lambert
-per pixel. Run: ``python -m pytest benchmarks/bench_pipeline.py --benchmark-only -q``.
+The scenes are ``rasterjit.bench``'s (the ``rasterjit bench`` command times the same
+frames). Each size of sphere is one group ("sphere 100k": rasterjit unlit, rasterjit Phong
+and llvmpipe), and so is the fill case, so summarize.py's "vs slowest" column is the ratio
+to the peer measured in the same run. Our "phong" with one directional light and the
+default black specular is Lambert per pixel; llvmpipe runs the same Lambert per pixel in
+GLSL (rasterjit.glpeer, checked against us in tests/test_opengl.py).
+
+What is timed: rasterjit rows, ``Pipeline.draw`` (``pipe.clear()`` runs untimed before each
+round); llvmpipe rows, a complete frame: clear colour and depth, draw, glFinish and
+glReadPixels of the RGBA8 colour buffer into host memory (mesh and uniforms uploaded once).
+
+Where llvmpipe cannot run here (no moderngl or no EGL), its rows are skipped with the reason
+and rasterjit rows carry ``llvmpipe_ms_reference``: DESIGN.md's figures for this machine
+kind (14 / 36 / 137 / 392 ms; fill: its fragments at 750 M fragments/s), not measured.
+Run: ``python -m pytest benchmarks/bench_pipeline.py --benchmark-only -q``.
 """
 import numba
 import numpy as np
 import pytest
 
 import rasterjit as rj
+from rasterjit import bench, glpeer
+from rasterjit.bench import fill_mesh, fill_pipe, sphere_pipe
 
-W, H = 1920, 1080
-LLVMPIPE_MS = {10_000: 14.0, 100_000: 36.0, 1_000_000: 137.0, 4_000_000: 392.0}
-LLVMPIPE_FRAGMENTS_PER_S = 750e6
+W, H = bench.W, bench.H
+SIZES = (10_000, 100_000, 1_000_000, 4_000_000)
+LABELS = {10_000: "10k", 100_000: "100k", 1_000_000: "1M", 4_000_000: "4M"}
+LLVMPIPE_MS_REFERENCE = {10_000: 14.0, 100_000: 36.0, 1_000_000: 137.0, 4_000_000: 392.0}
+LLVMPIPE_FRAGMENTS_PER_S_REFERENCE = 750e6
 ROUNDS = {10_000: 20, 100_000: 15, 1_000_000: 8, 4_000_000: 5}
-_SPHERES = {}
+GL_MISSING = glpeer.available()        # None when llvmpipe runs here
+_CACHE = {}                            # spheres by size, and the fill case's fragment count
 
 
 def sphere(n):
-    if n not in _SPHERES:
-        _SPHERES[n] = rj.shapes.sphere_with_triangles(n, radius=1.2)
-    return _SPHERES[n]
-
-
-def sphere_pipe():
-    pipe = rj.Pipeline(W, H)
-    pipe.view = rj.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0))
-    pipe.projection = rj.perspective(40, W / H, 0.5, 10)
-    pipe.lights = [rj.AmbientLight((0.1, 0.1, 0.1)), rj.DirectionalLight((-1, -1, -1), (1, 1, 1))]
-    return pipe
-
-
-def fill_mesh(n=100):
-    """100 triangles of circumradius 466 px at random depths: ~25.7M fragments, ~12x the frame."""
-    rng = np.random.default_rng(5)
-    centre = rng.uniform((150, 100), (W - 150, H - 100), (n, 2))
-    angle = rng.uniform(0, 2 * np.pi, (n, 1)) + np.array([0, 2, 4]) * np.pi / 3
-    x = centre[:, :1] + 466 * np.cos(angle)
-    y = centre[:, 1:] + 466 * np.sin(angle)
-    z = np.repeat(rng.uniform(-0.9, 0.9, (n, 1)), 3, axis=1)
-    return rj.Mesh(np.stack([x, y, z], axis=2).reshape(-1, 3), np.arange(3 * n).reshape(n, 3))
-
-
-def fill_pipe():
-    pipe = rj.Pipeline(W, H)
-    pipe.projection = rj.ortho(0, W, H, 0, -1, 1)        # object x, y = pixels
-    pipe.lights = [rj.AmbientLight((0.1, 0.1, 0.1)), rj.DirectionalLight((0, 0, -1), (1, 1, 1))]
-    return pipe
+    if n not in _CACHE:
+        _CACHE[n] = bench.sphere(n)
+    return _CACHE[n]
 
 
 def fill_fragments():
     """Fragments the fill case rasterizes (all of them pass with depth test "always")."""
-    pipe = fill_pipe()
-    pipe.depth_func = "always"
-    return pipe.draw(fill_mesh(), shading="unlit")
+    if "fill" not in _CACHE:
+        _CACHE["fill"] = bench.fill_fragments()
+    return _CACHE["fill"]
 
 
 def run(benchmark, pipe, mesh, shading, rounds):
@@ -71,15 +60,55 @@ def run(benchmark, pipe, mesh, shading, rounds):
     return ms
 
 
+def reference_fallback(benchmark, ms, reference_ms):
+    """DESIGN.md's llvmpipe figure, labelled as such, only where llvmpipe was not measured."""
+    if GL_MISSING:
+        benchmark.extra_info["llvmpipe_ms_reference"] = round(reference_ms, 2)
+        benchmark.extra_info["speedup_vs_reference"] = round(reference_ms / ms, 2)
+
+
+def run_llvmpipe(benchmark, pipe, mesh, rounds):
+    """Time complete llvmpipe frames of the scene ``pipe`` draws with Phong shading;
+    returns the median ms and the fragments that passed llvmpipe's depth test (an
+    occlusion query over the warm-up frame). ``pixels_differing``: pixels whose 8-bit
+    colour differs by more than 1 from rasterjit's frame of the same scene (the peers must
+    draw the same picture)."""
+    if GL_MISSING:
+        pytest.skip(f"llvmpipe peer not measured: {GL_MISSING}")
+    frame = glpeer.lit_frame(pipe, mesh)
+    query = frame.target.ctx.query(samples=True)
+    frame.target.begin(frame.background)
+    with query:
+        frame.mesh.draw()
+    frame.target.finish_and_read()                       # also compiles the shader variant
+    pipe.draw(mesh, shading="phong")
+    diff = np.abs(frame.target.color_array()[:, :, :3].astype(int) - pipe.to_array()).max(2)
+    benchmark.pedantic(frame.run, rounds=rounds, iterations=1, warmup_rounds=1)
+    ms = benchmark.stats.stats.median * 1e3
+    benchmark.extra_info["ms"] = round(ms, 2)
+    benchmark.extra_info["triangles_per_s"] = mesh.n_faces / ms * 1e3
+    benchmark.extra_info["coverage"] = round(float((frame.target.depth_array() < 1).mean()), 4)
+    benchmark.extra_info["pixels_differing"] = int((diff > 1).sum())
+    benchmark.extra_info["renderer"] = glpeer.renderer()
+    return ms, query.samples
+
+
 @pytest.mark.parametrize("shading", ["unlit", "phong"])
-@pytest.mark.parametrize("n", [10_000, 100_000, 1_000_000, 4_000_000])
+@pytest.mark.parametrize("n", SIZES)
 def test_sphere(benchmark, n, shading):
-    benchmark.group = f"sphere {shading}"
+    benchmark.group = f"sphere {LABELS[n]}"
     pipe = sphere_pipe()
     ms = run(benchmark, pipe, sphere(n), shading, ROUNDS[n])
     benchmark.extra_info["fragments_per_s"] = pipe.stats["fragments"] / ms * 1e3
-    benchmark.extra_info["llvmpipe_ms"] = LLVMPIPE_MS[n]
-    benchmark.extra_info["speedup_vs_llvmpipe"] = round(LLVMPIPE_MS[n] / ms, 2)
+    reference_fallback(benchmark, ms, LLVMPIPE_MS_REFERENCE[n])
+
+
+@pytest.mark.parametrize("n", SIZES)
+def test_llvmpipe_sphere(benchmark, n):
+    """Lambert per pixel in GLSL, depth test less, no culling: the peer of sphere[n-phong]."""
+    benchmark.group = f"sphere {LABELS[n]}"
+    ms, fragments = run_llvmpipe(benchmark, sphere_pipe(), sphere(n), ROUNDS[n])
+    benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
 
 
 @pytest.mark.parametrize("shading", ["unlit", "phong"])
@@ -87,11 +116,19 @@ def test_fill_100_large_triangles(benchmark, shading):
     benchmark.group = "fill"
     fragments = fill_fragments()
     ms = run(benchmark, fill_pipe(), fill_mesh(), shading, 20)
-    reference = fragments / LLVMPIPE_FRAGMENTS_PER_S * 1e3
     benchmark.extra_info["fragments"] = fragments
     benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
-    benchmark.extra_info["llvmpipe_ms"] = round(reference, 2)
-    benchmark.extra_info["speedup_vs_llvmpipe"] = round(reference / ms, 2)
+    reference_fallback(benchmark, ms, fragments / LLVMPIPE_FRAGMENTS_PER_S_REFERENCE * 1e3)
+
+
+def test_llvmpipe_fill_100_large_triangles(benchmark):
+    """The fill case lit as fill[phong], on llvmpipe; fragments are the ones rasterized
+    (the same count as the rasterjit rows)."""
+    benchmark.group = "fill"
+    fragments = fill_fragments()
+    ms, _ = run_llvmpipe(benchmark, fill_pipe(), fill_mesh(), 20)
+    benchmark.extra_info["fragments"] = fragments
+    benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
 
 
 @pytest.mark.parametrize("threads", [1, 2])

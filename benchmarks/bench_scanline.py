@@ -8,24 +8,11 @@ import numpy as np
 import pytest
 from PIL import Image, ImageDraw
 
+from rasterjit import bench
 from rasterjit.draw import fill_polygon
 
 W, H, N, VERTICES = 1920, 1080, 1000, 32
 COLOR = (255, 128, 0)
-
-
-def random_stars(seed=0):
-    """Stars with alternating outer radius R in [20, 120) px and inner radius R / 2."""
-    rng = np.random.default_rng(seed)
-    k = np.arange(VERTICES)
-    stars = []
-    for _ in range(N):
-        cx, cy = rng.uniform(0, W), rng.uniform(0, H)
-        outer = rng.uniform(20, 120)
-        angle = rng.uniform(0, 2 * np.pi) + k * 2 * np.pi / VERTICES
-        radius = np.where(k % 2 == 0, outer, 0.5 * outer)
-        stars.append(np.stack([cx + radius * np.cos(angle), cy + radius * np.sin(angle)], 1))
-    return stars
 
 
 def our_pixels(stars):
@@ -35,7 +22,7 @@ def our_pixels(stars):
 
 @pytest.mark.benchmark(group="scanline-1000-stars")
 def test_rasterjit_fill_polygon(benchmark):
-    stars = random_stars()
+    stars = bench.random_stars()
     img = np.zeros((H, W, 3), np.uint8)
     fill_polygon(img, stars[0], COLOR)  # compile / load from cache
 
@@ -52,7 +39,7 @@ def test_rasterjit_fill_polygon(benchmark):
 
 @pytest.mark.benchmark(group="scanline-1000-stars")
 def test_pillow_polygon(benchmark):
-    stars = random_stars()
+    stars = bench.random_stars()
     flat = [star.ravel().tolist() for star in stars]
     img = Image.new("RGB", (W, H))
     draw = ImageDraw.Draw(img)

@@ -4,6 +4,7 @@
     rasterjit view MESH -o OUT.png [--width W --height H --wireframe [COLOR]]
     rasterjit turntable MESH|SCENE.toml -o OUT.gif|OUT.png [--frames N --quiet]
     rasterjit info MESH
+    rasterjit bench [--quick --rounds N --width W --height H --json PATH --no-peer]
 
 Owns argument parsing, progress output and exit codes only; the work is ``rasterjit.io``
 (scenes, files) and ``rasterjit.views`` (framing, lighting, turntables). Errors in the user's
@@ -44,6 +45,15 @@ def _parser():
 
     info = commands.add_parser("info", help="counts, bounds, attributes and closedness of a mesh")
     info.add_argument("mesh", help="an OBJ, PLY, STL or OFF file")
+
+    bench = commands.add_parser("bench", help="time built-in scenes, against Mesa's llvmpipe "
+                                              "when moderngl is installed")
+    bench.add_argument("--quick", action="store_true", help="smaller cases, 3 rounds")
+    bench.add_argument("--rounds", type=int, help="frames timed per case (median; 7, quick 3)")
+    bench.add_argument("--width", type=int, default=1920, help="frame width (1920)")
+    bench.add_argument("--height", type=int, default=1080, help="frame height (1080)")
+    bench.add_argument("--json", metavar="PATH", help="also write the figures as JSON")
+    bench.add_argument("--no-peer", action="store_true", help="do not time llvmpipe")
     return parser
 
 
@@ -62,7 +72,7 @@ def main(argv=None):
     args = _parser().parse_args(argv)
     from .io import MeshFormatError, SceneError
     try:
-        for name in ("width", "height", "frames"):
+        for name in ("width", "height", "frames", "rounds"):
             value = getattr(args, name, None)
             if value is not None and value < 1:
                 raise _UsageError(f"--{name} must be >= 1, got {value}")
@@ -185,7 +195,22 @@ def _info(args):
     return None
 
 
-COMMANDS = {"render": _render, "view": _view, "turntable": _turntable, "info": _info}
+def _bench(args):
+    from . import bench
+    peer_note = "not timed (--no-peer)"
+    if not args.no_peer:
+        from . import glpeer
+        reason = glpeer.available()
+        peer_note = f"llvmpipe not timed: {reason}" if reason else glpeer.renderer()
+    rows = bench.run(args.quick, args.width, args.height, args.rounds,
+                     peer=peer_note.startswith("llvmpipe ("))
+    print(bench.report(rows, peer_note, args.json, width=args.width, height=args.height,
+                       rounds=args.rounds or (3 if args.quick else 7), quick=args.quick))
+    return None
+
+
+COMMANDS = {"render": _render, "view": _view, "turntable": _turntable, "info": _info,
+            "bench": _bench}
 
 
 if __name__ == "__main__":

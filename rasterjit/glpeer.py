@@ -11,6 +11,9 @@ lighting (§2.14.1, local viewer, lights and positions in eye space, no per-ligh
 ``h = normalize(l + v)``). Lights are given as OpenGL's glLight takes them: an eye-space
 position (w = 0: a direction towards the light), colour, attenuation and spot parameters.
 
+``lights_from`` converts rasterjit's lights to that form (written here, independently of
+``rasterjit.lights``), and ``lit_frame`` sets up the llvmpipe twin of a Pipeline draw.
+
 Optional and test/benchmark-only: moderngl is not a dependency, nothing in the renderer
 imports this module, and every entry point raises ``GLUnavailable`` (with the reason) when
 moderngl, EGL or llvmpipe is missing; it never falls back to anything else.
@@ -67,25 +70,31 @@ def available():
 
 
 def renderer():
-    """GL_RENDERER and GL_VERSION of the context, e.g. 'llvmpipe (LLVM 15.0.6, 256 bits),
-    4.5 (Core Profile) Mesa 22.3.6'."""
+    """GL_RENDERER and the driver's version, e.g. 'llvmpipe (LLVM 15.0.6, 256 bits),
+    Mesa 22.3.6'."""
     info = context().info
-    return f"{info['GL_RENDERER']}, {info['GL_VERSION']}"
+    version = info["GL_VERSION"]
+    return f"{info['GL_RENDERER']}, {version[version.find('Mesa'):] or version}"
 
 
 class Target:
-    """An off-screen framebuffer of ``width`` x ``height``: RGBA colour (``"u1"``: RGBA8,
-    ``"f4"``: RGBA32F, unclamped) and a depth buffer; depth test GL_LESS, no culling,
-    no blending."""
+    """An off-screen framebuffer of ``width`` x ``height``: RGBA colour (``"f1"``: RGBA8
+    unsigned normalized, read back as uint8; ``"f4"``: RGBA32F, unclamped, float32) and a
+    24-bit depth buffer; depth test GL_LESS, no culling, no blending."""
 
-    def __init__(self, width, height, dtype="u1"):
+    FORMATS = {"f1": np.uint8, "f4": np.float32}      # moderngl's dtype names
+
+    def __init__(self, width, height, dtype="f1"):
+        if dtype not in self.FORMATS:
+            raise ValueError(f"dtype must be one of {tuple(self.FORMATS)}, got {dtype!r}")
         ctx = context()
         self.ctx, self.width, self.height, self.dtype = ctx, int(width), int(height), dtype
         size = (self.width, self.height)
         self.color = ctx.renderbuffer(size, 4, dtype=dtype)
         self.depth = ctx.depth_texture(size)
         self.fbo = ctx.framebuffer([self.color], self.depth)
-        self._pixels = bytearray(self.width * self.height * 4 * np.dtype(dtype).itemsize)
+        self._pixels = bytearray(self.width * self.height * 4
+                                 * np.dtype(self.FORMATS[dtype]).itemsize)
 
     def begin(self, background=(0.0, 0.0, 0.0, 1.0)):
         """Bind, clear colour to ``background`` and depth to 1.0, set the raster state."""
@@ -105,7 +114,8 @@ class Target:
 
     def color_array(self):
         """The last colour read back: (H, W, 4), row 0 at the top (a copy)."""
-        img = np.frombuffer(self._pixels, self.dtype).reshape(self.height, self.width, 4)
+        img = np.frombuffer(self._pixels, self.FORMATS[self.dtype])
+        img = img.reshape(self.height, self.width, 4)
         return img[::-1].copy()
 
     def depth_array(self):
@@ -319,16 +329,13 @@ class LitMesh:
         if len(lights) > MAX_LIGHTS:
             raise ValueError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
         p["n_lights"].value = len(lights)
-        fields = {"position": [l.position for l in lights], "diffuse": [l.diffuse for l in lights],
-                  "specular": [l.specular for l in lights],
-                  "attenuation": [l.attenuation for l in lights],
-                  "spot_direction": [l.spot_direction for l in lights],
-                  "spot_cutoff": [l.spot_cutoff for l in lights],
-                  "spot_exponent": [l.spot_exponent for l in lights]}
-        for name, rows in fields.items():
-            values = np.zeros((MAX_LIGHTS,) + np.shape(rows[0]) if rows else (MAX_LIGHTS,))
-            values[:len(rows)] = rows
-            p[name].write(values.astype(np.float32).tobytes())
+        fields = (("position", 4), ("diffuse", 3), ("specular", 3), ("attenuation", 3),
+                  ("spot_direction", 3), ("spot_cutoff", 1), ("spot_exponent", 1))
+        for name, width in fields:
+            values = np.zeros((MAX_LIGHTS, width), np.float32)
+            for i, light in enumerate(lights):
+                values[i] = getattr(light, name)
+            p[name].write(values.tobytes())
         p["scene_ambient"].value = tuple(float(x) for x in scene_ambient)
         p["m_ambient"].value = tuple(float(x) for x in ambient[:3])
         p["m_diffuse"].value = tuple(float(x) for x in diffuse)
@@ -352,3 +359,53 @@ class Frame:
         self.target.begin(self.background)
         self.mesh.draw()
         self.target.finish_and_read()
+
+
+def lights_from(view, lights):
+    """rasterjit lights as (GLLight list in eye space, scene ambient rgb): a DirectionalLight's
+    GL position is the direction towards the light, w = 0; point and spot lights are moved
+    by ``view`` (world lights) or taken as they are (camera lights)."""
+    from .lights import AmbientLight, DirectionalLight, PointLight, SpotLight
+    view = np.asarray(view, np.float64)
+    out, ambient = [], np.zeros(3)
+    for light in lights:
+        world = getattr(light, "space", "world") == "world"
+        rot = view[:3, :3] if world else np.eye(3)
+        if isinstance(light, AmbientLight):
+            ambient += light.color
+        elif isinstance(light, DirectionalLight):
+            out.append(GLLight(tuple(-(rot @ light.direction)) + (0.0,), light.color))
+        elif isinstance(light, PointLight):
+            pos = (view @ np.append(light.position, 1.0))[:3] if world else light.position
+            spot = {}
+            if isinstance(light, SpotLight):
+                spot = dict(spot_direction=tuple(rot @ light.direction),
+                            spot_cutoff=light.cutoff, spot_exponent=light.exponent)
+            out.append(GLLight(tuple(pos) + (1.0,), light.color,
+                               attenuation=light.attenuation, **spot))
+        else:
+            raise TypeError(f"not a rasterjit light: {type(light).__name__}")
+    return out, ambient
+
+
+def lit_frame(pipe, mesh, material=None, dtype="f1"):
+    """The llvmpipe twin of ``pipe.draw(mesh, material, shading="phong")``: a Frame of the
+    pipeline's size, background, camera and lights. It uses the Lambert shader when the
+    scene is what that shader computes (one directional light, no specular), else the
+    fixed-function one. Only the Blinn-Phong model, one-sided, without vertex colours."""
+    from .material import Material
+    material = Material() if material is None else material
+    if material.model != "blinn-phong" or mesh.colors is not None:
+        raise ValueError("the GL peer draws the Blinn-Phong model without vertex colours")
+    normals = mesh.normals if mesh.normals is not None else mesh.with_normals().normals
+    lights, ambient = lights_from(pipe.view, pipe.lights)
+    lambert = (len(lights) == 1 and lights[0].position[3] == 0.0
+               and not material.specular[:3].any())
+    lit = LitMesh(mesh.vertices, normals, mesh.faces, "lambert" if lambert else "fixed_function")
+    lit.set_camera(pipe.projection, pipe.view)
+    lit.set_lighting(lights, material_diffuse=material.diffuse, material_ambient=material.ambient,
+                     material_specular=material.specular[:3],
+                     material_emission=material.emission[:3], shininess=material.shininess,
+                     scene_ambient=ambient)
+    target = Target(pipe.width, pipe.height, dtype)
+    return Frame(target, lit, tuple(float(c) for c in pipe.framebuffer.background))

@@ -248,51 +248,25 @@ def test_perspective_interpolation_and_near_plane_clipping():
 
 
 # --- lighting -----------------------------------------------------------------------------
-def eye_lights(view, lights):
-    """rasterjit lights as glLight parameters in eye space (computed here, independently of
-    rasterjit.lights): a DirectionalLight's position is the direction towards the light."""
-    out = []
-    rot = view[:3, :3]
-    for light in lights:
-        if isinstance(light, rj.DirectionalLight):
-            out.append(glpeer.GLLight(tuple(-(rot @ light.direction)) + (0.0,), light.color))
-        elif isinstance(light, rj.PointLight):
-            spot = {}
-            if isinstance(light, rj.SpotLight):
-                spot = dict(spot_direction=tuple(rot @ light.direction),
-                            spot_cutoff=light.cutoff, spot_exponent=light.exponent)
-            pos = view @ np.append(light.position, 1.0)
-            out.append(glpeer.GLLight(tuple(pos), light.color, attenuation=light.attenuation,
-                                      **spot))
-    return out
-
-
-def lit_sphere_pair(w, h, lights, material, shader, n=20_000):
-    view = rj.look_at((0.4, 0.3, 3), (0, 0, 0), (0, 1, 0))
-    projection = rj.perspective(40, w / h, 0.5, 10)
-    mesh = rj.shapes.sphere_with_triangles(n, radius=1.0).with_normals()
+def lit_sphere_pair(w, h, lights, material, n=20_000):
+    """A Phong-shaded sphere drawn by rasterjit, and its llvmpipe twin (float colours)."""
     pipe = rj.Pipeline(w, h, background=(0, 0, 0, 0))
-    pipe.view, pipe.projection = view, projection
+    pipe.view = rj.look_at((0.4, 0.3, 3), (0, 0, 0), (0, 1, 0))
+    pipe.projection = rj.perspective(40, w / h, 0.5, 10)
     pipe.lights = lights
+    mesh = rj.shapes.sphere_with_triangles(n, radius=1.0).with_normals()
     pipe.draw(mesh, material, shading="phong")
-    target = glpeer.Target(w, h, "f4")
-    lit = glpeer.LitMesh(mesh.vertices, mesh.normals, mesh.faces, shader)
-    lit.set_camera(projection, view)
-    ambient = sum((l.color for l in lights if isinstance(l, rj.AmbientLight)), np.zeros(3))
-    lit.set_lighting(eye_lights(view, lights), material_diffuse=material.diffuse,
-                     material_ambient=material.ambient, material_specular=material.specular[:3],
-                     material_emission=material.emission[:3], shininess=material.shininess,
-                     scene_ambient=ambient)
-    target.begin((0, 0, 0, 0))
-    lit.draw()
-    target.finish_and_read()
-    return pipe, target
+    frame = glpeer.lit_frame(pipe, mesh, material, dtype="f4")
+    frame.run()
+    return pipe, frame
 
 
-def check_lit(pipe, target):
+def check_lit(pipe, frame, shader):
     """Same silhouette (up to snapping: vertices transformed in float64 here, float32
     there), linear colours within 1e-4 (float32 shading on both sides) and 8-bit colours
     within 1 where both cover."""
+    assert frame.mesh.shader == shader
+    target = frame.target
     gl = target.color_array()
     ours_in, gl_in = pipe.depth < 1, target.depth_array() < 1
     both = ours_in & gl_in
@@ -309,18 +283,19 @@ def test_lit_sphere_lambert_matches_glsl():
     ambient): rasterjit's Lambert variant against the GLSL Lambert shader (measured: colours
     within 6.6e-6, identical 8-bit images)."""
     lights = [rj.AmbientLight((0.1, 0.1, 0.1)), rj.DirectionalLight((-1, -1, -1), (1, 1, 1))]
-    check_lit(*lit_sphere_pair(320, 240, lights, rj.Material(), "lambert"))
+    check_lit(*lit_sphere_pair(320, 240, lights, rj.Material()), "lambert")
 
 
 def test_lit_sphere_fixed_function_formula():
-    """Directional, point (attenuated) and spot lights, Blinn-Phong specular, emission and
-    scene ambient, local viewer, per pixel, against OpenGL 2.1's formula in GLSL (measured:
+    """Directional, point (attenuated), spot and camera-attached lights, Blinn-Phong specular,
+    emission and scene ambient, local viewer, per pixel, against OpenGL 2.1's formula in GLSL (measured:
     colours within 7.9e-6, 8-bit images differing by 1 on 0.004 % of the pixels)."""
     lights = [rj.AmbientLight((0.15, 0.1, 0.05)),
               rj.DirectionalLight((-1, -0.5, -1), (0.6, 0.6, 0.5)),
               rj.PointLight((2, 1.5, 2), (0.8, 0.5, 0.3), attenuation=(1, 0.1, 0.05)),
               rj.SpotLight((0, 2.5, 1.5), (0, -1, -0.6), (0.4, 0.7, 0.9), cutoff=35,
-                           exponent=8, attenuation=(1, 0, 0.02))]
+                           exponent=8, attenuation=(1, 0, 0.02)),
+              rj.PointLight((0.5, 0.5, 0), (0.2, 0.2, 0.25), space="camera")]
     material = rj.Material(diffuse=(0.7, 0.6, 0.5), ambient=(0.3, 0.3, 0.4),
                            specular=(0.5, 0.5, 0.5), shininess=24, emission=(0.05, 0, 0.02))
-    check_lit(*lit_sphere_pair(320, 240, lights, material, "fixed_function"))
+    check_lit(*lit_sphere_pair(320, 240, lights, material), "fixed_function")

@@ -1,0 +1,219 @@
+"""The standard benchmark scenes, and the compact speed table ``rasterjit bench`` prints.
+
+Owns the scenes the project's speed figures are measured on (``benchmarks/`` imports them,
+so the CLI and the pytest-benchmark suite time the same frames): a Lambert-lit sphere of n
+triangles covering about 58 % of the frame; the fill case, 100 large overlapping triangles
+at random depths covering the frame about 12 times; random short lines; random stars for
+the polygon fill. Sizes scale with the frame and are the suite's at 1920x1080.
+
+``run`` times a compact set of them in this process, with Mesa's llvmpipe (``glpeer``)
+measured in the same run where moderngl and EGL are available; ``TIMED`` says what one
+frame is (it goes into the JSON too). Figures are medians over the rounds, after one
+untimed warm-up frame.
+"""
+import json
+import os
+import platform
+import time
+
+import numpy as np
+
+W, H = 1920, 1080
+TIMED = {
+    "rasterjit": "Pipeline.draw of the whole mesh, the image left in pipe.color (host memory); "
+                 "pipe.clear() runs before each frame, untimed (as in benchmarks/)",
+    "llvmpipe": "clear colour and depth, draw, glFinish, glReadPixels of the RGBA8 colour "
+                "buffer into host memory; mesh, matrices and uniforms uploaded once, untimed",
+    "lines, polygons": "the rasterjit.draw calls over all segments or stars",
+}
+
+
+# --- scenes ---------------------------------------------------------------------------------
+def sphere_pipe(width=W, height=H):
+    """The sphere scene's pipeline: camera at z = 3, 40° field of view, scene ambient 0.1
+    and one white directional light."""
+    from . import AmbientLight, DirectionalLight, Pipeline, look_at, perspective
+    pipe = Pipeline(width, height)
+    pipe.view = look_at((0, 0, 3), (0, 0, 0), (0, 1, 0))
+    pipe.projection = perspective(40, width / height, 0.5, 10)
+    pipe.lights = [AmbientLight((0.1, 0.1, 0.1)), DirectionalLight((-1, -1, -1), (1, 1, 1))]
+    return pipe
+
+
+def sphere(n):
+    """The UV sphere of about ``n`` triangles (radius 1.2) the sphere scene draws."""
+    from .shapes import sphere_with_triangles
+    return sphere_with_triangles(n, radius=1.2)
+
+
+def fill_pipe(width=W, height=H):
+    """The fill scene's pipeline: object x, y in pixels (ortho), lit as the sphere scene
+    but with the light along the view axis."""
+    from . import AmbientLight, DirectionalLight, Pipeline, ortho
+    pipe = Pipeline(width, height)
+    pipe.projection = ortho(0, width, height, 0, -1, 1)
+    pipe.lights = [AmbientLight((0.1, 0.1, 0.1)), DirectionalLight((0, 0, -1), (1, 1, 1))]
+    return pipe
+
+
+def fill_mesh(width=W, height=H, n=100):
+    """``n`` triangles of circumradius 466 px (at 1920 wide) at random depths: at
+    1920x1080, ~25.7M fragments, ~12x the frame."""
+    from . import Mesh
+    s = width / W
+    rng = np.random.default_rng(5)
+    centre = rng.uniform((150 * s, 100 * height / H), (width - 150 * s, height - 100 * height / H),
+                         (n, 2))
+    angle = rng.uniform(0, 2 * np.pi, (n, 1)) + np.array([0, 2, 4]) * np.pi / 3
+    x = centre[:, :1] + 466 * s * np.cos(angle)
+    y = centre[:, 1:] + 466 * s * np.sin(angle)
+    z = np.repeat(rng.uniform(-0.9, 0.9, (n, 1)), 3, axis=1)
+    return Mesh(np.stack([x, y, z], axis=2).reshape(-1, 3), np.arange(3 * n).reshape(n, 3))
+
+
+def fill_fragments(width=W, height=H):
+    """Fragments the fill scene rasterizes (every one, counted with depth test "always")."""
+    pipe = fill_pipe(width, height)
+    pipe.depth_func = "always"
+    return pipe.draw(fill_mesh(width, height), shading="unlit")
+
+
+def random_segments(width=W, height=H, n=100_000, length=50, seed=0):
+    """(n, 4) int64 segments from random points, ``length`` px in random directions."""
+    rng = np.random.default_rng(seed)
+    x0 = rng.integers(0, width, n)
+    y0 = rng.integers(0, height, n)
+    angle = rng.uniform(0, 2 * np.pi, n)
+    x1 = np.rint(x0 + length * np.cos(angle)).astype(np.int64)
+    y1 = np.rint(y0 + length * np.sin(angle)).astype(np.int64)
+    return np.stack([x0, y0, x1, y1], axis=1)
+
+
+def random_stars(width=W, height=H, n=1000, vertices=32, seed=0):
+    """``n`` stars of ``vertices`` points, outer radius R in [20, 120) px (at 1920 wide)
+    alternating with R / 2."""
+    rng = np.random.default_rng(seed)
+    k = np.arange(vertices)
+    s = width / W
+    stars = []
+    for _ in range(n):
+        cx, cy = rng.uniform(0, width), rng.uniform(0, height)
+        outer = rng.uniform(20, 120) * s
+        angle = rng.uniform(0, 2 * np.pi) + k * 2 * np.pi / vertices
+        radius = np.where(k % 2 == 0, outer, 0.5 * outer)
+        stars.append(np.stack([cx + radius * np.cos(angle), cy + radius * np.sin(angle)], 1))
+    return stars
+
+
+# --- timing ---------------------------------------------------------------------------------
+def median_ms(frame, rounds, setup=None):
+    """Median wall time of ``frame()`` in ms over ``rounds`` after one warm-up call;
+    ``setup()`` runs untimed before each call."""
+    if setup:
+        setup()
+    frame()
+    times = []
+    for _ in range(rounds):
+        if setup:
+            setup()
+        start = time.perf_counter()
+        frame()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times)) * 1e3
+
+
+def _mesh_case(name, pipe, mesh, fragments, rounds, peer):
+    """Time ``pipe.draw(mesh)`` (Phong, i.e. Lambert per pixel here) and its llvmpipe twin."""
+    ms = median_ms(lambda: pipe.draw(mesh, shading="phong"), rounds, pipe.clear)
+    if fragments is None:
+        fragments = pipe.stats["fragments"]          # passed the depth test
+    row = {"case": name, "ms": ms, "triangles": mesh.n_faces, "fragments": int(fragments)}
+    if peer:
+        from . import glpeer
+        frame = glpeer.lit_frame(pipe, mesh)
+        row["llvmpipe_ms"] = median_ms(frame.run, rounds)
+    return row
+
+
+def _draw_case(name, frame, rounds):
+    written = frame()
+    return {"case": name, "ms": median_ms(frame, rounds), "triangles": 0,
+            "fragments": int(written)}
+
+
+def run(quick=False, width=W, height=H, rounds=None, peer=True):
+    """Time the built-in cases; returns a list of rows (dicts): case, ms (median per
+    frame), triangles, fragments and, where llvmpipe ran, llvmpipe_ms. ``quick``: smaller
+    meshes and line/star counts, 3 rounds by default (else 7)."""
+    from . import draw
+    rounds = rounds or (3 if quick else 7)
+    sizes = (10_000, 100_000) if quick else (100_000, 1_000_000)
+    rows = []
+    for n in sizes:
+        label = f"{n // 1_000_000}M" if n >= 1_000_000 else f"{n // 1000}k"
+        rows.append(_mesh_case(f"sphere {label} lit", sphere_pipe(width, height), sphere(n),
+                               None, rounds, peer))
+    rows.append(_mesh_case("fill 100 large", fill_pipe(width, height),
+                           fill_mesh(width, height), fill_fragments(width, height), rounds, peer))
+    n_lines = 10_000 if quick else 100_000
+    segments = random_segments(width, height, n_lines)
+    image = np.zeros((height, width, 3), np.uint8)
+    rows.append(_draw_case(f"lines {n_lines // 1000}k", lambda: draw.lines(image, segments,
+                                                                         (255, 255, 255)),
+                           rounds))
+    n_stars = 100 if quick else 1000
+    stars = random_stars(width, height, n_stars)
+    rows.append(_draw_case(f"polygons {n_stars} stars",
+                           lambda: sum(draw.fill_polygon(image, s, (255, 128, 0)) for s in stars),
+                           rounds))
+    for row in rows:
+        seconds = row["ms"] / 1e3
+        row["mtris_per_s"] = row["triangles"] / seconds / 1e6 if row["triangles"] else None
+        row["mfrags_per_s"] = row["fragments"] / seconds / 1e6
+        if "llvmpipe_ms" in row:
+            row["speedup_vs_llvmpipe"] = row["llvmpipe_ms"] / row["ms"]
+    return rows
+
+
+def machine():
+    """CPU model, core count, Python and the thread count rasterjit uses."""
+    import numba
+    cpu = platform.processor() or "?"
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f
+                       if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "threads": numba.get_num_threads(),
+            "python": platform.python_version()}
+
+
+def table(rows):
+    """The rows as a fixed-width text table."""
+    head = ("case", "ms/frame", "Mtris/s", "Mfrags/s", "llvmpipe ms", "vs llvmpipe")
+    lines = []
+    for row in rows:
+        peer = "llvmpipe_ms" in row
+        lines.append((row["case"], f"{row['ms']:.2f}",
+                      f"{row['mtris_per_s']:.1f}" if row["mtris_per_s"] else "-",
+                      f"{row['mfrags_per_s']:.{1 if row['mfrags_per_s'] < 100 else 0}f}",
+                      f"{row['llvmpipe_ms']:.2f}" if peer else "-",
+                      f"{row['speedup_vs_llvmpipe']:.2f}x" if peer else "-"))
+    widths = [max(len(r[i]) for r in [head] + lines) for i in range(len(head))]
+    fmt = "  ".join(f"{{:<{w}}}" if i == 0 else f"{{:>{w}}}" for i, w in enumerate(widths))
+    return "\n".join(fmt.format(*r) for r in [head] + lines)
+
+
+def report(rows, peer_note, json_path=None, **settings):
+    """The text printed by ``rasterjit bench`` (and the JSON file, when asked)."""
+    info = machine()
+    text = (f"rasterjit bench: {info['cpu']}, {info['cores']} cores, {info['threads']} "
+            f"threads; {settings.get('width')}x{settings.get('height')}, median of "
+            f"{settings.get('rounds')} frames\n{table(rows)}\n"
+            f"vs llvmpipe: llvmpipe ms / rasterjit ms (> 1: rasterjit faster); {peer_note}")
+    if json_path:
+        with open(json_path, "w") as f:
+            json.dump({"machine": info, "llvmpipe": peer_note, "settings": settings,
+                       "timed": TIMED, "cases": rows}, f, indent=1)
+    return text
