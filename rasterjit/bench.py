@@ -176,7 +176,8 @@ def run(quick=False, width=W, height=H, rounds=None, peer=True):
 
 
 def machine():
-    """CPU model, core count, Python and the thread count rasterjit uses."""
+    """CPU model, core count, Python, the thread count rasterjit uses and the 1-minute load
+    average (the machine may be shared: figures are only comparable within one run)."""
     import numba
     cpu = platform.processor() or "?"
     try:
@@ -185,8 +186,9 @@ def machine():
                        if line.startswith("model name"))
     except (OSError, StopIteration):
         pass
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     return {"cpu": cpu, "cores": os.cpu_count(), "threads": numba.get_num_threads(),
-            "python": platform.python_version()}
+            "python": platform.python_version(), "load_average": load}
 
 
 def table(rows):
@@ -208,7 +210,8 @@ def table(rows):
 def report(rows, peer_note, json_path=None, **settings):
     """The text printed by ``rasterjit bench`` (and the JSON file, when asked)."""
     info = machine()
-    text = (f"rasterjit bench: {info['cpu']}, {info['cores']} cores, {info['threads']} "
+    load = "" if info["load_average"] is None else f", load {info['load_average']:.2f}"
+    text = (f"rasterjit bench: {info['cpu']}, {info['cores']} cores{load}, {info['threads']} "
             f"threads; {settings.get('width')}x{settings.get('height')}, median of "
             f"{settings.get('rounds')} frames\n{table(rows)}\n"
             f"vs llvmpipe: llvmpipe ms / rasterjit ms (> 1: rasterjit faster); {peer_note}")
