@@ -141,12 +141,17 @@ def _draw_case(name, frame, rounds):
             "fragments": int(written)}
 
 
+def default_rounds(quick):
+    """Frames timed per case unless told: 3 for ``quick``, else 7."""
+    return 3 if quick else 7
+
+
 def run(quick=False, width=W, height=H, rounds=None, peer=True):
     """Time the built-in cases; returns a list of rows (dicts): case, ms (median per
-    frame), triangles, fragments and, where llvmpipe ran, llvmpipe_ms. ``quick``: smaller
-    meshes and line/star counts, 3 rounds by default (else 7)."""
+    frame), triangles, fragments, Mtris/s, Mfrags/s and, where llvmpipe ran, llvmpipe_ms
+    and the speed-up. ``quick``: smaller meshes and line/star counts."""
     from . import draw
-    rounds = rounds or (3 if quick else 7)
+    rounds = rounds or default_rounds(quick)
     sizes = (10_000, 100_000) if quick else (100_000, 1_000_000)
     rows = []
     for n in sizes:

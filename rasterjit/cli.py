@@ -196,16 +196,13 @@ def _info(args):
 
 
 def _bench(args):
-    from . import bench
-    peer_note = "not timed (--no-peer)"
-    if not args.no_peer:
-        from . import glpeer
-        reason = glpeer.available()
-        peer_note = f"llvmpipe not timed: {reason}" if reason else glpeer.renderer()
-    rows = bench.run(args.quick, args.width, args.height, args.rounds,
-                     peer=peer_note.startswith("llvmpipe ("))
-    print(bench.report(rows, peer_note, args.json, width=args.width, height=args.height,
-                       rounds=args.rounds or (3 if args.quick else 7), quick=args.quick))
+    from . import bench, glpeer
+    reason = "--no-peer" if args.no_peer else glpeer.available()
+    note = glpeer.renderer() if reason is None else f"llvmpipe not timed: {reason}"
+    rounds = args.rounds or bench.default_rounds(args.quick)
+    rows = bench.run(args.quick, args.width, args.height, rounds, peer=reason is None)
+    print(bench.report(rows, note, args.json, width=args.width, height=args.height,
+                       rounds=rounds, quick=args.quick))
     return None
 
 

@@ -50,6 +50,6 @@ def test_cli_bench_quick_table_and_json(tmp_path, capsys):
 def test_cli_bench_no_peer_and_bad_rounds(capsys):
     assert cli.main(["bench", "--quick", "--width", "32", "--height", "24", "--rounds", "1",
                      "--no-peer"]) == 0
-    assert "not timed (--no-peer)" in capsys.readouterr().out
+    assert "llvmpipe not timed: --no-peer" in capsys.readouterr().out
     assert cli.main(["bench", "--rounds", "0"]) == 2
     assert "--rounds must be >= 1" in capsys.readouterr().err
