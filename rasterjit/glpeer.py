@@ -31,7 +31,8 @@ class GLUnavailable(RuntimeError):
 
 
 def context():
-    """The process's llvmpipe context (created on first use), or GLUnavailable."""
+    """The process's llvmpipe context (created on first use, current on the thread that
+    created it: use this module from one thread), or GLUnavailable."""
     if "ctx" in _CONTEXT:
         return _CONTEXT["ctx"]
     if "error" in _CONTEXT:
@@ -56,6 +57,7 @@ def context():
         ctx.release()
         _CONTEXT["error"] = f"the EGL context renders with {renderer!r}, not Mesa's llvmpipe"
         raise GLUnavailable(_CONTEXT["error"])
+    ctx.gc_mode = "auto"            # release buffers and framebuffers with their Python objects
     _CONTEXT["ctx"] = ctx
     return ctx
 
@@ -74,7 +76,8 @@ def renderer():
     Mesa 22.3.6'."""
     info = context().info
     version = info["GL_VERSION"]
-    return f"{info['GL_RENDERER']}, {version[version.find('Mesa'):] or version}"
+    at = version.find("Mesa")
+    return f"{info['GL_RENDERER']}, {version[at:] if at >= 0 else version}"
 
 
 class Target:

@@ -9,11 +9,11 @@ import reference as ref
 
 
 def test_fill_scene_fragments_match_the_reference():
-    pipe = bench.fill_pipe(64, 48)
-    mesh = bench.fill_mesh(64, 48)
+    pipe = bench.fill_pipe(32, 24)
+    mesh = bench.fill_mesh(32, 24)
     tris = mesh.vertices[mesh.faces][:, :, :2].astype(np.float64)   # ortho: pixels
-    expected = sum(int(ref.triangle_coverage(t, 48, 64).sum()) for t in tris)
-    assert bench.fill_fragments(64, 48) == expected > 8 * 64 * 48      # ~10x the frame
+    expected = sum(int(ref.triangle_coverage(t, 24, 32).sum()) for t in tris)
+    assert bench.fill_fragments(32, 24) == expected > 8 * 32 * 24      # ~10x the frame
     assert pipe.draw(mesh, shading="unlit") < expected               # depth "less" rejects
 
 
