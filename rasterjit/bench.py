@@ -203,8 +203,8 @@ def table(rows):
     for row in rows:
         peer = "llvmpipe_ms" in row
         lines.append((row["case"], f"{row['ms']:.2f}",
-                      f"{row['mtris_per_s']:.1f}" if row["mtris_per_s"] else "-",
-                      f"{row['mfrags_per_s']:.{1 if row['mfrags_per_s'] < 100 else 0}f}",
+                      f"{row['mtris_per_s']:.3g}" if row["mtris_per_s"] else "-",
+                      f"{row['mfrags_per_s']:.3g}",
                       f"{row['llvmpipe_ms']:.2f}" if peer else "-",
                       f"{row['speedup_vs_llvmpipe']:.2f}x" if peer else "-"))
     widths = [max(len(r[i]) for r in [head] + lines) for i in range(len(head))]
