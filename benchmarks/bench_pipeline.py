@@ -3,8 +3,8 @@
 
 The scenes are ``rasterjit.bench``'s (the ``rasterjit bench`` command times the same
 frames). Each size of sphere is one group ("sphere 100k": rasterjit unlit, rasterjit Phong
-and llvmpipe), and so is the fill case, so summarize.py's "vs slowest" column is the ratio
-to the peer measured in the same run. Our "phong" with one directional light and the
+and llvmpipe, run one after the other), and so is the fill case, so summarize.py's "vs
+slowest" column is the ratio to the peer measured in the same run. Our "phong" with one directional light and the
 default black specular is Lambert per pixel; llvmpipe runs the same Lambert per pixel in
 GLSL (rasterjit.glpeer, checked against us in tests/test_opengl.py).
 
@@ -93,40 +93,32 @@ def run_llvmpipe(benchmark, pipe, mesh, rounds):
     return ms, query.samples
 
 
-@pytest.mark.parametrize("shading", ["unlit", "phong"])
+@pytest.mark.parametrize("renderer", ["unlit", "phong", "llvmpipe"])
 @pytest.mark.parametrize("n", SIZES)
-def test_sphere(benchmark, n, shading):
+def test_sphere(benchmark, n, renderer):
+    """rasterjit unlit and Phong (Lambert per pixel here), then llvmpipe with Lambert per
+    pixel in GLSL (depth test less, no culling), one size after the other."""
     benchmark.group = f"sphere {LABELS[n]}"
     pipe = sphere_pipe()
-    ms = run(benchmark, pipe, sphere(n), shading, ROUNDS[n])
-    benchmark.extra_info["fragments_per_s"] = pipe.stats["fragments"] / ms * 1e3
-    reference_fallback(benchmark, ms, LLVMPIPE_MS_REFERENCE[n])
-
-
-@pytest.mark.parametrize("n", SIZES)
-def test_llvmpipe_sphere(benchmark, n):
-    """Lambert per pixel in GLSL, depth test less, no culling: the peer of sphere[n-phong]."""
-    benchmark.group = f"sphere {LABELS[n]}"
-    ms, fragments = run_llvmpipe(benchmark, sphere_pipe(), sphere(n), ROUNDS[n])
+    if renderer == "llvmpipe":
+        ms, fragments = run_llvmpipe(benchmark, pipe, sphere(n), ROUNDS[n])
+    else:
+        ms = run(benchmark, pipe, sphere(n), renderer, ROUNDS[n])
+        fragments = pipe.stats["fragments"]
+        reference_fallback(benchmark, ms, LLVMPIPE_MS_REFERENCE[n])
     benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
 
 
-@pytest.mark.parametrize("shading", ["unlit", "phong"])
-def test_fill_100_large_triangles(benchmark, shading):
+@pytest.mark.parametrize("renderer", ["unlit", "phong", "llvmpipe"])
+def test_fill_100_large_triangles(benchmark, renderer):
+    """Fragments are the ones rasterized (depth test "always" counts them), for all rows."""
     benchmark.group = "fill"
     fragments = fill_fragments()
-    ms = run(benchmark, fill_pipe(), fill_mesh(), shading, 20)
-    benchmark.extra_info["fragments"] = fragments
-    benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
-    reference_fallback(benchmark, ms, fragments / LLVMPIPE_FRAGMENTS_PER_S_REFERENCE * 1e3)
-
-
-def test_llvmpipe_fill_100_large_triangles(benchmark):
-    """The fill case lit as fill[phong], on llvmpipe; fragments are the ones rasterized
-    (the same count as the rasterjit rows)."""
-    benchmark.group = "fill"
-    fragments = fill_fragments()
-    ms, _ = run_llvmpipe(benchmark, fill_pipe(), fill_mesh(), 20)
+    if renderer == "llvmpipe":
+        ms, _ = run_llvmpipe(benchmark, fill_pipe(), fill_mesh(), 20)
+    else:
+        ms = run(benchmark, fill_pipe(), fill_mesh(), renderer, 20)
+        reference_fallback(benchmark, ms, fragments / LLVMPIPE_FRAGMENTS_PER_S_REFERENCE * 1e3)
     benchmark.extra_info["fragments"] = fragments
     benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
 
