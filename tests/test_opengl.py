@@ -14,6 +14,10 @@ Where llvmpipe and rasterjit may legitimately differ (measured, then bounded bel
 * llvmpipe clips triangles that leave the viewport to it (in float32) and re-snaps the
   new vertices, which moves the clipped edges by up to 1/512 px; rasterjit keeps the
   original edges (guard band). Only centres that close to an edge leaving the frame differ.
+* A coordinate exactly halfway between two 1/256 steps (an odd multiple of 1/512 px)
+  rounds half to even in llvmpipe (SSE cvtps on (x − 0.5)·256) and half up in rasterjit;
+  neither OpenGL nor DESIGN.md fixes ties. Not tested here (arbitrary floats hit a tie with
+  probability ~0); measured: 137 pixels differ on 91 of 200 triangles made only of ties.
 """
 import numpy as np
 import pytest
@@ -127,6 +131,19 @@ def random_triangles(rng, n, lo, hi, size):
 
 
 # --- coverage -----------------------------------------------------------------------------
+def test_both_snap_vertices_to_1_256_pixel():
+    """A left edge through the centres of column 10, its top vertex nudged right by 0.4/256
+    px (snaps back: the centres lie on the edge, a left edge, so they are in) or by 0.6/256
+    px (snaps to 1/256 px right: they are out). Finer snapping would keep the 0.4 nudge,
+    coarser would drop the 0.6 one; OpenGL and rasterjit both show 8 bits."""
+    pair = Pair(256, 128)
+    for nudge, expected in ((0.4, 18), (0.6, 0)):
+        tri = np.array([(10.5 + nudge / 256, 2.0), (10.5, 20.0), (30.0, 11.0)])
+        ours, gl = pair.coverage(pair.to_ndc(tri[:, 0], tri[:, 1]))
+        assert gl[:, 10].sum() == ours[:, 10].sum() == expected, nudge
+        assert np.array_equal(ours, gl)
+
+
 def test_coverage_matches_exactly_on_the_subpixel_grid():
     """Vertices on the 1/256 grid inside a 256x128 frame: both snap identically, so every
     pixel centre must agree, edges and ties included."""
