@@ -7,9 +7,9 @@ at random depths covering the frame about 12 times; random short lines; random s
 the polygon fill. Sizes scale with the frame and are the suite's at 1920x1080.
 
 ``run`` times a compact set of them in this process, with Mesa's llvmpipe (``glpeer``)
-measured in the same run where moderngl and EGL are available; ``TIMED`` says what one
-frame is (it goes into the JSON too). Figures are medians over the rounds, after one
-untimed warm-up frame.
+measured in the same run where moderngl and EGL are available, its frames alternating with
+ours round by round; ``TIMED`` says what one frame is (it goes into the JSON too). Figures
+are medians over the rounds, after one untimed warm-up frame.
 """
 import json
 import os
@@ -106,38 +106,45 @@ def random_stars(width=W, height=H, n=1000, vertices=32, seed=0):
 
 
 # --- timing ---------------------------------------------------------------------------------
-def median_ms(frame, rounds, setup=None):
-    """Median wall time of ``frame()`` in ms over ``rounds`` after one warm-up call;
-    ``setup()`` runs untimed before each call."""
-    if setup:
-        setup()
-    frame()
-    times = []
-    for _ in range(rounds):
+def median_ms(frames, rounds):
+    """Median wall time in ms of each of ``frames`` ((frame, setup) pairs; ``setup`` may be
+    None and runs untimed before its frame) over ``rounds``, after one warm-up call each.
+    The frames take turns within every round, so on a shared machine a burst of load
+    falls on all of them alike and the ratios stay fair."""
+    for frame, setup in frames:
         if setup:
             setup()
-        start = time.perf_counter()
         frame()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times)) * 1e3
+    times = [[] for _ in frames]
+    for _ in range(rounds):
+        for (frame, setup), out in zip(frames, times):
+            if setup:
+                setup()
+            start = time.perf_counter()
+            frame()
+            out.append(time.perf_counter() - start)
+    return [float(np.median(t)) * 1e3 for t in times]
 
 
 def _mesh_case(name, pipe, mesh, fragments, rounds, peer):
-    """Time ``pipe.draw(mesh)`` (Phong, i.e. Lambert per pixel here) and its llvmpipe twin."""
-    ms = median_ms(lambda: pipe.draw(mesh, shading="phong"), rounds, pipe.clear)
-    if fragments is None:
-        fragments = pipe.stats["fragments"]          # passed the depth test
-    row = {"case": name, "ms": ms, "triangles": mesh.n_faces, "fragments": int(fragments)}
+    """Time ``pipe.draw(mesh)`` (Phong, i.e. Lambert per pixel here) and, with ``peer``,
+    its llvmpipe twin, round by round in turn."""
+    frames = [(lambda: pipe.draw(mesh, shading="phong"), pipe.clear)]
     if peer:
         from . import glpeer
-        frame = glpeer.lit_frame(pipe, mesh)
-        row["llvmpipe_ms"] = median_ms(frame.run, rounds)
+        frames.append((glpeer.lit_frame(pipe, mesh).run, None))
+    times = median_ms(frames, rounds)
+    if fragments is None:
+        fragments = pipe.stats["fragments"]    # passed the depth test in the last frame
+    row = {"case": name, "ms": times[0], "triangles": mesh.n_faces, "fragments": int(fragments)}
+    if peer:
+        row["llvmpipe_ms"] = times[1]
     return row
 
 
 def _draw_case(name, frame, rounds):
     written = frame()
-    return {"case": name, "ms": median_ms(frame, rounds), "triangles": 0,
+    return {"case": name, "ms": median_ms([(frame, None)], rounds)[0], "triangles": 0,
             "fragments": int(written)}
 
 
