@@ -11,6 +11,8 @@ GLSL (rasterjit.glpeer, checked against us in tests/test_opengl.py).
 What is timed: rasterjit rows, ``Pipeline.draw`` (``pipe.clear()`` runs untimed before each
 round); llvmpipe rows, a complete frame: clear colour and depth, draw, glFinish and
 glReadPixels of the RGBA8 colour buffer into host memory (mesh and uniforms uploaded once).
+The machine is shared, so llvmpipe rows also carry ``speedup_alternating``: both frames
+timed again taking turns round by round, which keeps bursts of outside load out of the ratio.
 
 Where llvmpipe cannot run here (no moderngl or no EGL), its rows are skipped with the reason
 and rasterjit rows carry ``llvmpipe_ms_reference``: DESIGN.md's figures for this machine
@@ -72,7 +74,8 @@ def run_llvmpipe(benchmark, pipe, mesh, rounds):
     returns the median ms and the fragments that passed llvmpipe's depth test (an
     occlusion query over the warm-up frame). ``pixels_differing``: pixels whose 8-bit
     colour differs by more than 1 from rasterjit's frame of the same scene (the peers must
-    draw the same picture)."""
+    draw the same picture). ``speedup_alternating``: llvmpipe ms / rasterjit Phong ms with
+    the two frames taking turns (``rasterjit.bench.median_ms``)."""
     if GL_MISSING:
         pytest.skip(f"llvmpipe peer not measured: {GL_MISSING}")
     frame = glpeer.lit_frame(pipe, mesh)
@@ -90,6 +93,13 @@ def run_llvmpipe(benchmark, pipe, mesh, rounds):
     benchmark.extra_info["coverage"] = round(float((frame.target.depth_array() < 1).mean()), 4)
     benchmark.extra_info["pixels_differing"] = int((diff > 1).sum())
     benchmark.extra_info["renderer"] = glpeer.renderer()
+    # the machine is shared: also time both frames taking turns round by round, so a burst
+    # of load hits both alike; the ratio of these medians is the robust comparison
+    ours, theirs = bench.median_ms([(lambda: pipe.draw(mesh, shading="phong"), pipe.clear),
+                                    (frame.run, None)], rounds)
+    benchmark.extra_info["alternating_ms"] = {"rasterjit phong": round(ours, 2),
+                                              "llvmpipe": round(theirs, 2)}
+    benchmark.extra_info["speedup_alternating"] = round(theirs / ours, 2)
     return ms, query.samples
 
 
