@@ -212,3 +212,13 @@ def positive_number(value, name):
     if not np.isfinite(value) or value <= 0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     return value
+
+
+def number(value, name, minimum, maximum):
+    """A real number within ``minimum..maximum`` as a Python float (bools, NaN refused)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a number, got {_describe(value)}")
+    value = float(value)
+    if not minimum <= value <= maximum:
+        raise ValueError(f"{name} must lie in {minimum:g}..{maximum:g}, got {value!r}")
+    return value

@@ -9,7 +9,9 @@ import numbers
 import numpy as np
 
 from . import _validate as v
+from .kernels.fragment import TEXTURE_MODES
 from .kernels.shade import REFLECTANCE_MODELS
+from .texture import Texture
 
 
 def color4(value, name, alpha=1.0):
@@ -43,11 +45,16 @@ class Material:
     "cook-torrance" (GGX microfacet specular with GGX α = ``roughness``², Fresnel from the
     specular colour as F0; Lambert diffuse). ``roughness`` in 0..1 (default 0.5) is used by
     the last two only.
+
+    ``texture`` (a :class:`rasterjit.Texture`, or None) is sampled at the mesh's uvs;
+    ``texture_mode`` "modulate" (default: the texture multiplies the diffuse colour, and the
+    ambient colour when that follows the diffuse; alpha too) or "replace" (the texture's
+    rgba is the colour, unlit; OpenGL's GL_REPLACE). Details in ``kernels/fragment.py``.
     """
 
     def __init__(self, diffuse=(0.8, 0.8, 0.8), ambient=None, specular=(0.0, 0.0, 0.0),
                  shininess=32.0, emission=(0.0, 0.0, 0.0), model="blinn-phong",
-                 roughness=0.5):
+                 roughness=0.5, texture=None, texture_mode="modulate"):
         self.diffuse = color4(diffuse, "diffuse")
         if not 0.0 <= self.diffuse[3] <= 1.0:
             raise ValueError(f"diffuse alpha must lie in 0..1, got {self.diffuse[3]}")
@@ -64,6 +71,11 @@ class Material:
         if not 0.0 <= roughness <= 1.0:                  # NaN fails too
             raise ValueError(f"roughness must lie in 0..1, got {roughness!r}")
         self.roughness = float(roughness)
+        if texture is not None and not isinstance(texture, Texture):
+            raise TypeError(f"texture must be a rasterjit.Texture or None, got "
+                            f"{type(texture).__name__}")
+        self.texture = texture
+        self.texture_mode = v.choice(texture_mode, "texture_mode", TEXTURE_MODES)
 
     def packed(self):
         """The (17,) float64 array ``kernels/shade.py`` documents."""
@@ -84,4 +96,5 @@ class Material:
         return (f"Material(diffuse={fmt(self.diffuse)}, ambient={fmt(self.ambient)}, "
                 f"specular={fmt(self.specular)}, shininess={self.shininess:g}, "
                 f"emission={fmt(self.emission)}, model={self.model!r}, "
-                f"roughness={self.roughness:g})")
+                f"roughness={self.roughness:g}, texture={self.texture!r}, "
+                f"texture_mode={self.texture_mode!r})")

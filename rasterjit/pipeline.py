@@ -20,6 +20,8 @@ from ._jit import parallel_section
 from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
+from .kernels.blend import BLEND_MODES, BLEND_NONE
+from .kernels.fragment import TEXTURE_MODES
 from .kernels.raster import DEPTH_FUNCS
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
 from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, PHONG, PHONG_MODEL,
@@ -28,6 +30,10 @@ from .lights import pack_lights
 from .material import Material
 from .mesh import Mesh
 
+_NO_TEXELS = np.zeros(4, np.float32)          # what an untextured draw passes for a texture
+_NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)  # (read-only, as a Texture's arrays are, so
+_NO_TEXELS.setflags(write=False)               # both share one compiled signature)
+_NO_TABLE.setflags(write=False)
 CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
@@ -128,12 +134,20 @@ class Pipeline:
 
     # --- drawing -----------------------------------------------------------------------
     def draw(self, mesh, material=None, model=None, shading="phong", depth_write=True,
-             two_sided=False):
+             two_sided=False, blend=None, alpha_test=None):
         """Draw ``mesh`` with ``material`` (default ``Material()``), placed by ``model`` (4x4,
         default identity), shaded "unlit", "flat", "gouraud" or "phong". ``two_sided``
         (GL_LIGHT_MODEL_TWO_SIDE): surfaces seen from behind (n·v < 0: per pixel in Phong,
         per vertex in Gouraud, by the face normal in flat shading) are lit with the normal
-        flipped. Returns the number of fragments that passed the depth test."""
+        flipped.
+
+        ``blend``: None (or "none": the fragment replaces the pixel), "over", "premultiplied",
+        "add" or "multiply" (equations in ``kernels/blend.py``); the fragment's alpha (material
+        or vertex alpha, times the texture's) is its opacity. ``alpha_test``: None, or a
+        reference in 0..1 below which fragments are discarded (no colour, no depth).
+        ``depth_write=False`` keeps the depth buffer as it is (transparent draws).
+        Fragments are blended in submission order, triangle after triangle.
+        Returns the number of fragments written (that passed the depth and alpha tests)."""
         if not isinstance(mesh, Mesh):
             raise TypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
         material = Material() if material is None else material
@@ -143,11 +157,20 @@ class Pipeline:
         mode = MODE_CODES[v.choice(shading, "shading", SHADING_MODES)]
         if not isinstance(two_sided, (bool, np.bool_)):
             raise TypeError(f"two_sided must be True or False, got {two_sided!r}")
+        if not isinstance(depth_write, (bool, np.bool_)):
+            raise TypeError(f"depth_write must be True or False, got {depth_write!r}")
+        blend = BLEND_MODES.index(v.choice("none" if blend is None else blend, "blend",
+                                           BLEND_MODES))
+        alpha_ref = None if alpha_test is None else v.number(alpha_test, "alpha_test", 0.0, 1.0)
+        if material.texture is not None and mesh.uvs is None:
+            raise ValueError("material has a texture but the mesh has no uvs (texture "
+                             "coordinates): give Mesh(..., uvs=...) or drop the texture")
         if mesh.n_faces == 0 or mesh.n_vertices == 0:
             return 0
         if mode in (GOURAUD, PHONG) and mesh.normals is None:
             mesh = mesh.with_normals()
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
+        frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         clock = _StageClock()
         with parallel_section():
             frame.vertex_stage()
@@ -156,10 +179,14 @@ class Pipeline:
             clock.lap("setup")
             frame.bin_stage()
             clock.lap("bin")
-            passed = frame.raster_stage(depth_write)
-            clock.lap("raster")
-            frame.shade_stage()
-            clock.lap("shade")
+            if frame.forward:
+                passed = frame.forward_stage()
+                clock.lap("raster+shade")
+            else:
+                passed = frame.raster_stage(bool(depth_write))
+                clock.lap("raster")
+                frame.shade_stage()
+                clock.lap("shade")
         self.stats = {"triangles": frame.n_records, "fragments": int(passed), "ms": clock.ms}
         return int(passed)
 
@@ -287,11 +314,19 @@ class _DrawState:
                               self.win_xy, self.win_z, self.eye, self.eye_normals, self.chunks)
         self.colors = self.mesh.colors if self.mesh.colors is not None else np.zeros((0, 4), np.float32)
         self.vertex_rgba = np.zeros((0, 4))
+        self.vertex_rest = np.zeros((0, 4))
         if self.mode == GOURAUD:
             self.vertex_rgba = self._buffer("vertex_rgba", (n, 4))
             parallel.lighting_stage(self.eye, self.eye_normals, self.colors,
                                     self.mesh.colors is not None, self.material, self.lights,
                                     self.light_model, self.vertex_rgba, self.chunks)
+            if self.tex[0] != 0:         # lit without the diffuse colour (kernels/fragment.py)
+                black = self.material.copy()
+                black[3:6] = 0.0
+                self.vertex_rest = self._buffer("vertex_rest", (n, 4))
+                parallel.lighting_stage(self.eye, self.eye_normals, self.colors, False, black,
+                                        self.lights, self.light_model, self.vertex_rest,
+                                        self.chunks)
 
     def setup_stage(self):
         faces = self.mesh.faces
@@ -341,8 +376,43 @@ class _DrawState:
                                      self.ids, self.width, self.height, func,
                                      bool(depth_write))
 
+    def fragment_state(self, material, blend, alpha_ref, depth_write):
+        """What the general fragment path needs: the texture's packed arrays and codes, the
+        blend and alpha-test state, and whether the draw runs forward (blending or alpha
+        test: fragment by fragment) or deferred (visibility first; everything else)."""
+        self.general = (material.texture is not None or blend != BLEND_NONE
+                        or alpha_ref is not None)
+        self.forward = blend != BLEND_NONE or alpha_ref is not None
+        self.tex = np.zeros(5, np.int64)
+        self.texels, self.table = _NO_TEXELS, _NO_TABLE
+        self.uvs = np.zeros((0, 2), np.float32)
+        if material.texture is not None:
+            self.texels, self.table, *codes = material.texture.packed()
+            self.tex[:] = (1, TEXTURE_MODES.index(material.texture_mode), *codes)
+            self.uvs = self.mesh.uvs
+        self.state = np.array([DEPTH_FUNCS.index(self.pipe.depth_func), int(depth_write),
+                               blend, int(alpha_ref is not None)], np.int64)
+        self.alpha_ref = 0.0 if alpha_ref is None else float(alpha_ref)
+
+    def forward_stage(self):
+        normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
+        return parallel.forward_stage(
+            self.items, self.band_start, *self.records, self.pipe.depth.reshape(-1),
+            self.pipe.color.reshape(-1), self.width, self.height, self.state, self.alpha_ref,
+            self.mode, self.mesh.faces, self.clip, self.eye, normals, self.colors,
+            self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
+            self.material, self.lights, self.light_model, self.texels, self.table, self.tex)
+
     def shade_stage(self):
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
+        if self.general:
+            parallel.shade_general_stage(
+                self.ids, self.width, self.height, self.mode, self.mesh.faces, self.clip,
+                self.eye, normals, self.colors, self.mesh.colors is not None,
+                self.vertex_rgba, self.vertex_rest, self.uvs, self.material, self.lights,
+                self.light_model, self.texels, self.table, self.tex,
+                self.pipe.color.reshape(-1))
+            return
         variant, dir_lights, rgba = self.variant, self.dir_lights, self.rgba
         parallel.shade_stage(self.ids, self.width, self.height, variant, self.mesh.faces,
                              self.clip, self.eye, normals, self.colors,
@@ -357,6 +427,8 @@ class _DrawState:
         dir_lights = np.zeros((0, 6))
         rgba = np.zeros(4)
         has_colors = self.mesh.colors is not None
+        if self.general:
+            return self.mode, dir_lights, rgba
         if self.mode == UNLIT:
             rgba[:] = mat[3:7]
             return (UNLIT_COLORS if has_colors else CONSTANT), dir_lights, rgba

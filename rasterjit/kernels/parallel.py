@@ -178,3 +178,57 @@ def shade_stage(ids, width, height, variant, faces, clip, eye, normals, colors, 
                 shade_rows_gouraud(*args)
             else:
                 shade_rows_phong(*args)
+
+
+# --- textured, blended and alpha-tested draws (compiled only when such a draw runs) ------
+from .forward import forward_band
+from .fragment import shade_rows_general
+
+
+@parallel_kernel
+def shade_general_stage(ids, width, height, mode, faces, clip, eye, normals, colors,
+                        has_colors, vertex_rgba, vertex_rest, uvs, material, lights, ambient,
+                        texels, table, tex, color):
+    """Deferred general shading (textures, any mode) of the pixels this draw made visible,
+    band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
+    planes = np.empty((n_bands, 3, 3))
+    lit = np.empty((n_bands, 2, 4))
+    base = np.empty((n_bands, 4))
+    rgba = np.empty((n_bands, 4))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, eye,
+                           normals, colors, has_colors, vertex_rgba, vertex_rest, uvs,
+                           material, lights, ambient, texels, table, tex, color, adj[band],
+                           planes[band], lit[band], base[band], rgba[band])
+
+
+@parallel_kernel
+def forward_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth, color,
+                  width, height, state, alpha_ref, mode, faces, clip, eye, normals, colors,
+                  has_colors, vertex_rgba, vertex_rest, uvs, material, lights, ambient,
+                  texels, table, tex):
+    """Forward rendering (blending, alpha test) of every band in parallel, each band's
+    records in submission order; returns the fragments written."""
+    n_bands = band_start.shape[0] - 1
+    written = np.zeros(n_bands, np.int64)
+    edges = np.empty((n_bands, 9), np.int64)
+    adj = np.empty((n_bands, 3, 3))
+    planes = np.empty((n_bands, 3, 3))
+    lit = np.empty((n_bands, 2, 4))
+    base = np.empty((n_bands, 4))
+    rgba = np.empty((n_bands, 4))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        written[band] = forward_band(row_min, row_max, items, band_start[band],
+                                     band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
+                                     rec_box, depth, color, width, height, state, alpha_ref,
+                                     mode, faces, clip, eye, normals, colors, has_colors,
+                                     vertex_rgba, vertex_rest, uvs, material, lights, ambient,
+                                     texels, table, tex, edges[band], adj[band], planes[band],
+                                     lit[band], base[band], rgba[band])
+    return written.sum()

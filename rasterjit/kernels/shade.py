@@ -296,6 +296,13 @@ def shade_pixel(mode, faces, f, w0, w1, w2, eye, normals, colors, has_colors, ve
             out[ch] = w0 * vertex_rgba[i0, ch] + w1 * vertex_rgba[i1, ch] + w2 * vertex_rgba[i2, ch]
         return
     base_colors(material, colors, has_colors, i0, i1, i2, w0, w1, w2, base)
+    phong_point(i0, i1, i2, w0, w1, w2, eye, normals, material, lights, ambient, base, out)
+
+
+@inline_kernel
+def phong_point(i0, i1, i2, w0, w1, w2, eye, normals, material, lights, ambient, base, out):
+    """Phong's per-pixel half: the normal and eye position interpolated with weights w
+    (the normal renormalized), lit with the diffuse rgba ``base``; rgba into ``out``."""
     nx = w0 * normals[i0, 0] + w1 * normals[i1, 0] + w2 * normals[i2, 0]
     ny = w0 * normals[i0, 1] + w1 * normals[i1, 1] + w2 * normals[i2, 1]
     nz = w0 * normals[i0, 2] + w1 * normals[i1, 2] + w2 * normals[i2, 2]

@@ -1,0 +1,72 @@
+"""Blending: how a fragment's colour combines with the colour already in the framebuffer.
+
+Owns the blend equations. The colour buffer holds straight (non-premultiplied) linear RGBA,
+as the background and opaque draws leave it, so each equation is the Porter–Duff
+composition of the source fragment s = (rgb, a) onto the stored d, written back straight:
+
+* ``BLEND_NONE``: the fragment replaces the stored colour (OpenGL with blending disabled).
+* ``BLEND_OVER``: src over dst (Porter & Duff 1984): a = a_s + a_d(1 − a_s),
+  rgb = (rgb_s·a_s + rgb_d·a_d(1 − a_s)) / a. Over an opaque dst this is exactly OpenGL's
+  glBlendFuncSeparate(SRC_ALPHA, ONE_MINUS_SRC_ALPHA, ONE, ONE_MINUS_SRC_ALPHA).
+* ``BLEND_PREMULTIPLIED``: the same with a source whose rgb is already multiplied by its
+  alpha: rgb = (rgb_s + rgb_d·a_d(1 − a_s)) / a; over an opaque dst, OpenGL's
+  (ONE, ONE_MINUS_SRC_ALPHA).
+* ``BLEND_ADD``: rgb = (rgb_s·a_s + rgb_d·a_d) / a with a = a_s + a_d(1 − a_s); over an
+  opaque dst, OpenGL's (SRC_ALPHA, ONE) — light added, weighted by the source's opacity.
+* ``BLEND_MULTIPLY``: rgb = rgb_d·((1 − a_s) + a_s·rgb_s), a = a_d; for an opaque source,
+  OpenGL's (DST_COLOR, ZERO).
+
+Where the result's alpha is 0 nothing is there and rgb is 0. Values are not clamped (the
+buffer is float; ``to_array`` clamps on the way out).
+"""
+import numpy as np
+
+from .._jit import inline_kernel, kernel
+
+BLEND_MODES = ("none", "over", "premultiplied", "add", "multiply")
+BLEND_NONE, BLEND_OVER, BLEND_PREMULTIPLIED, BLEND_ADD, BLEND_MULTIPLY = 0, 1, 2, 3, 4
+
+
+@inline_kernel
+def blend_into(mode, r, g, b, a, out, p):
+    """Blend the source (r, g, b, a) into the straight RGBA ``out[p:p+4]`` (float32)."""
+    if mode == BLEND_NONE:
+        out[p] = r
+        out[p + 1] = g
+        out[p + 2] = b
+        out[p + 3] = a
+        return
+    dr = np.float64(out[p])
+    dg = np.float64(out[p + 1])
+    db = np.float64(out[p + 2])
+    da = np.float64(out[p + 3])
+    if mode == BLEND_MULTIPLY:
+        keep = 1.0 - a
+        out[p] = dr * (keep + a * r)
+        out[p + 1] = dg * (keep + a * g)
+        out[p + 2] = db * (keep + a * b)
+        return
+    rest = da * (1.0 - a)               # weight of the stored colour
+    alpha = a + rest
+    if mode == BLEND_PREMULTIPLIED:
+        sr, sg, sb = r, g, b
+    else:
+        sr, sg, sb = r * a, g * a, b * a
+    if mode == BLEND_ADD:
+        rest = da
+    scale = 1.0 / alpha if alpha > 0.0 else 0.0
+    out[p] = (sr + dr * rest) * scale
+    out[p + 1] = (sg + dg * rest) * scale
+    out[p + 2] = (sb + db * rest) * scale
+    out[p + 3] = alpha
+
+
+@kernel
+def blend_many(mode, src, dst):
+    """Blend each row of ``src`` (N, 4) float64 into ``dst`` (N, 4) float32 in place, in
+    order (a testing aid for ``blend_into``). Returns N."""
+    n = min(src.shape[0], dst.shape[0])
+    flat = dst.reshape(-1)
+    for i in range(n):
+        blend_into(mode, src[i, 0], src[i, 1], src[i, 2], src[i, 3], flat, 4 * i)
+    return n

@@ -1,0 +1,162 @@
+"""The general fragment colour: lighting with a texture, for every shading mode.
+
+Owns how a texture combines with shading (DESIGN.md: the texture drives the diffuse
+colour, or replaces the output) and the per-fragment colour of draws that need more than
+the specialized variants in ``shade.py``: textured, blended or alpha-tested draws. The same
+two helpers serve both ways a draw can run: deferred (``shade_rows_general``, colouring the
+visible pixels of an id buffer, for opaque draws) and forward (``forward.py``, fragment by
+fragment in submission order, for blending and alpha test).
+
+Texture coordinates are interpolated perspective-correctly as the ratio of two planes in
+NDC, u = U(x, y) / S(x, y) (``shade.face_attribute_planes``); their screen-space
+derivatives follow in closed form, ∂u/∂x = (U_x − u·S_x) / S, and give the level of detail
+of trilinear filtering (OpenGL 2.1 §3.8.8).
+
+"modulate": the texture multiplies the diffuse colour (material or vertex colour, rgba)
+and the ambient colour when it follows the diffuse; specular and emission are not
+textured. For Phong shading the product is lit per pixel. Flat and Gouraud light once per
+face / vertex, and lighting is affine in the diffuse colour, so they light twice, with the
+diffuse colour (L) and with black (R), and a pixel is R + t·(L − R) — the same as lighting
+the textured diffuse colour. Unlit: the colour times the texture. When specular and
+emission are black this is exactly OpenGL's GL_MODULATE. "replace": the texture's rgba is
+the fragment colour (GL_REPLACE), no lighting.
+
+``tex`` (5,) int64: [0] 1 when textured, [1] ``MODULATE`` / ``REPLACE``, [2] filter,
+[3] wrap u, [4] wrap v (codes of ``texture.py``); ``texels`` and ``table`` as there.
+"""
+import numpy as np
+
+from .._jit import inline_kernel, kernel
+from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
+                    phong_point)
+from .texture import (BILINEAR, NEAREST, lod_from_derivatives, sample_bilinear, sample_nearest,
+                      sample_trilinear)
+
+TEXTURE_MODES = ("modulate", "replace")
+MODULATE, REPLACE = 0, 1
+
+
+@inline_kernel
+def general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs, material, lights,
+                       ambient, tex, adj, planes, lit, base):
+    """Per face: the weight rows ``adj`` (3, 3), the planes (U, V, S) of the texture
+    coordinates into ``planes`` (3, 3), and for flat shading the face's lit colour L into
+    ``lit[0]`` and, when textured, its part R without the diffuse colour into ``lit[1]``."""
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    face_attribute_planes(clip, i0, i1, i2, uvs, 2 if tex[0] != 0 else 0, adj, planes)
+    if tex[0] == 0:
+        planes[2, 0] = planes[0, 0]     # face_attribute_planes put S first: keep it last
+        planes[2, 1] = planes[0, 1]
+        planes[2, 2] = planes[0, 2]
+    if mode == FLAT:
+        face_flat_color(faces, f, eye, colors, has_colors, material, lights, ambient, base,
+                        lit[0])
+        if tex[0] != 0:
+            black = material.copy()
+            for ch in range(3):
+                black[3 + ch] = 0.0
+            face_flat_color(faces, f, eye, colors, False, black, lights, ambient, base,
+                            lit[1])
+
+
+@inline_kernel
+def texel(texels, table, tex, planes, xn, yn, width, height):
+    """The texture's rgba at NDC (xn, yn) of the current face (``planes`` from
+    ``general_face_setup``), filtered as ``tex`` says; trilinear picks its level from the
+    closed-form derivatives of (u, v) per pixel."""
+    s = planes[2, 0] * xn + planes[2, 1] * yn + planes[2, 2]
+    inv = 1.0 / s if s != 0.0 else 0.0
+    u = (planes[0, 0] * xn + planes[0, 1] * yn + planes[0, 2]) * inv
+    v = (planes[1, 0] * xn + planes[1, 1] * yn + planes[1, 2]) * inv
+    if tex[2] == NEAREST:
+        return sample_nearest(texels, table, 0, tex[3], tex[4], u, v)
+    if tex[2] == BILINEAR:
+        return sample_bilinear(texels, table, 0, tex[3], tex[4], u, v)
+    sx = inv * 2.0 / width             # d(xn)/d(column) = 2 / width
+    sy = inv * 2.0 / height            # |d(yn)/d(row)| = 2 / height
+    dudx = (planes[0, 0] - u * planes[2, 0]) * sx
+    dvdx = (planes[1, 0] - v * planes[2, 0]) * sx
+    dudy = (planes[0, 1] - u * planes[2, 1]) * sy
+    dvdy = (planes[1, 1] - v * planes[2, 1]) * sy
+    lod = lod_from_derivatives(dudx, dvdx, dudy, dvdy, table[0, 1], table[0, 2])
+    return sample_trilinear(texels, table, tex[3], tex[4], u, v, lod)
+
+
+@inline_kernel
+def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, has_colors,
+                     vertex_rgba, vertex_rest, material, lights, ambient, texels, table, tex,
+                     adj, planes, lit, base, out):
+    """The rgba of face ``f`` at the centre of pixel (column ``c``, row ``r``) into ``out``
+    (4,), after ``general_face_setup`` for ``f``. ``vertex_rgba`` / ``vertex_rest``: Gouraud's
+    per-vertex L and R (R read only when textured)."""
+    xn = 2.0 * (c + 0.5) / width - 1.0
+    yn = 1.0 - 2.0 * (r + 0.5) / height
+    tr, tg, tb, ta = 1.0, 1.0, 1.0, 1.0
+    textured = tex[0] != 0
+    if textured:
+        tr, tg, tb, ta = texel(texels, table, tex, planes, xn, yn, width, height)
+        if tex[1] == REPLACE:
+            out[0], out[1], out[2], out[3] = tr, tg, tb, ta
+            return
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    w0 = adj[0, 0] * xn + adj[0, 1] * yn + adj[0, 2]
+    w1 = adj[1, 0] * xn + adj[1, 1] * yn + adj[1, 2]
+    w2 = adj[2, 0] * xn + adj[2, 1] * yn + adj[2, 2]
+    total = w0 + w1 + w2
+    if total != 0.0:
+        w0, w1, w2 = w0 / total, w1 / total, w2 / total
+    if mode == PHONG:
+        base_colors(material, colors, has_colors, i0, i1, i2, w0, w1, w2, base)
+        base[0] *= tr
+        base[1] *= tg
+        base[2] *= tb
+        base[3] *= ta
+        phong_point(i0, i1, i2, w0, w1, w2, eye, normals, material, lights, ambient, base, out)
+        return
+    # L into out, R into base
+    if mode == GOURAUD:
+        for ch in range(4):
+            out[ch] = (w0 * vertex_rgba[i0, ch] + w1 * vertex_rgba[i1, ch]
+                       + w2 * vertex_rgba[i2, ch])
+        if textured:
+            for ch in range(3):
+                base[ch] = (w0 * vertex_rest[i0, ch] + w1 * vertex_rest[i1, ch]
+                            + w2 * vertex_rest[i2, ch])
+    elif mode == FLAT:
+        for ch in range(4):
+            out[ch] = lit[0, ch]
+            base[ch] = lit[1, ch]
+    else:
+        base_colors(material, colors, has_colors, i0, i1, i2, w0, w1, w2, out)
+        base[0], base[1], base[2] = 0.0, 0.0, 0.0
+    if textured:
+        out[0] = base[0] + tr * (out[0] - base[0])
+        out[1] = base[1] + tg * (out[1] - base[1])
+        out[2] = base[2] + tb * (out[2] - base[2])
+        out[3] *= ta
+
+
+@kernel
+def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, eye, normals,
+                       colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
+                       ambient, texels, table, tex, color, adj, planes, lit, base, rgba):
+    """Deferred general shading: colour every pixel of rows ``row_min..row_max`` whose id is
+    a face (>= 0) into the flat float32 ``color``, with per-face set-up once per run of
+    pixels of one face. ``adj``, ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,)
+    are scratch."""
+    last = -1
+    for r in range(row_min, row_max + 1):
+        for c in range(width):
+            p = r * width + c
+            f = ids[p]
+            if f < 0:
+                continue
+            if f != last:
+                last = f
+                general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs,
+                                   material, lights, ambient, tex, adj, planes, lit, base)
+            general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors,
+                             has_colors, vertex_rgba, vertex_rest, material, lights, ambient,
+                             texels, table, tex, adj, planes, lit, base, rgba)
+            for ch in range(4):
+                color[4 * p + ch] = rgba[ch]
