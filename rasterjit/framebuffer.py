@@ -1,7 +1,9 @@
 """The framebuffer: a linear RGBA float32 colour buffer and a float32 window-depth buffer.
 
 Owns clearing and the conversions out: ``to_array`` (8 bits, DESIGN.md's
-``round(clamp(c, 0, 1)·255)``), ``save`` (Pillow) and the notebook PNG representation.
+``round(clamp(c, 0, 1)·255)``, optionally sRGB-encoded first), ``save`` (Pillow) and the
+notebook PNG representation. The buffer itself stays linear (lighting and blending happen
+in linear light); sRGB is only an output encoding.
 Does not own drawing: the pipeline's kernels write ``color`` and ``depth`` in place.
 """
 import io
@@ -9,7 +11,7 @@ import io
 import numpy as np
 
 from . import _validate as v
-from .io.images import save_image, to_uint8
+from .io.images import save_image, srgb_encode, to_uint8
 
 
 class Framebuffer:
@@ -30,13 +32,22 @@ class Framebuffer:
         if depth:
             self.depth[...] = 1.0
 
-    def to_array(self, alpha=False):
-        """(H, W, 3) uint8, or (H, W, 4) with ``alpha=True`` (straight alpha)."""
-        return to_uint8(self.color if alpha else self.color[:, :, :3])
+    def to_array(self, alpha=False, srgb=False):
+        """(H, W, 3) uint8, or (H, W, 4) with ``alpha=True`` (straight alpha, never encoded).
+        ``srgb=True`` encodes the linear colour with the sRGB transfer function (IEC
+        61966-2-1) before quantizing."""
+        if not isinstance(srgb, (bool, np.bool_)):
+            raise TypeError(f"srgb must be True or False, got {srgb!r}")
+        rgb = self.color[:, :, :3]
+        if srgb:
+            rgb = srgb_encode(rgb)
+        if not alpha:
+            return to_uint8(rgb)
+        return to_uint8(np.concatenate([rgb, self.color[:, :, 3:]], axis=2))
 
-    def save(self, path, alpha=False):
+    def save(self, path, alpha=False, srgb=False):
         """Write the image with Pillow (format from the extension); returns the path."""
-        return save_image(path, self.to_array(alpha=alpha))
+        return save_image(path, self.to_array(alpha=alpha, srgb=srgb))
 
     def _repr_png_(self):
         from PIL import Image
@@ -55,3 +66,4 @@ def background_rgba(background):
     if values.size != 4 or not np.all(np.isfinite(values)):
         raise ValueError(f"background must be a grey value, RGB or RGBA, finite; got {background!r}")
     return values.astype(np.float32)
+

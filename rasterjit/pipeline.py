@@ -121,13 +121,14 @@ class Pipeline:
         """Reset the colour buffer to the background and the depth buffer to 1.0."""
         self.framebuffer.clear(color, depth)
 
-    def to_array(self, alpha=False):
-        """(H, W, 3) uint8 (or (H, W, 4) with ``alpha=True``): round(clamp(c, 0, 1)·255)."""
-        return self.framebuffer.to_array(alpha=alpha)
+    def to_array(self, alpha=False, srgb=False):
+        """(H, W, 3) uint8 (or (H, W, 4) with ``alpha=True``, straight alpha):
+        round(clamp(c, 0, 1)·255), after sRGB encoding with ``srgb=True``."""
+        return self.framebuffer.to_array(alpha=alpha, srgb=srgb)
 
-    def save(self, path, alpha=False):
+    def save(self, path, alpha=False, srgb=False):
         """Save the colour buffer as an image (format from the extension)."""
-        return self.framebuffer.save(path, alpha=alpha)
+        return self.framebuffer.save(path, alpha=alpha, srgb=srgb)
 
     def _repr_png_(self):
         return self.framebuffer._repr_png_()

@@ -14,6 +14,7 @@ import os
 import numpy as np
 
 from . import _validate as v
+from .io.images import srgb_decode
 from .kernels import texture as _k
 
 FILTERS = ("nearest", "bilinear", "trilinear")
@@ -36,6 +37,8 @@ class Texture:
     Grey becomes r = g = b, a missing alpha is 1. ``filter``: "nearest", "bilinear" or
     "trilinear" (mipmapped, GL_LINEAR_MIPMAP_LINEAR). ``wrap``: "repeat", "clamp"
     (clamp-to-edge) or "mirror" (mirrored repeat), or a (wrap_u, wrap_v) pair.
+    ``srgb=True``: the image's colour channels are sRGB-encoded (as most 8-bit photos and
+    paintings are) and are decoded to linear once, before mipmapping (GL_SRGB8_ALPHA8).
     Texture coordinate (0, 0) is the bottom-left corner of the image, (1, 1) the top-right.
 
     Attributes: ``texels`` (H, W, 4) float32 read-only, level 0 in image orientation (row 0
@@ -43,10 +46,15 @@ class Texture:
     ``filter``; ``wrap`` as a (wrap_u, wrap_v) pair of names.
     """
 
-    def __init__(self, image, filter="bilinear", wrap="repeat"):
+    def __init__(self, image, filter="bilinear", wrap="repeat", srgb=False):
         self.filter = v.choice(filter, "filter", FILTERS)
         self.wrap = _wrap_pair(wrap)
+        if not isinstance(srgb, (bool, np.bool_)):
+            raise TypeError(f"srgb must be True or False, got {srgb!r}")
+        self.srgb = bool(srgb)
         rgba, self.channels = _load(image)
+        if self.srgb:                   # decode once, so filtering and mipmaps are linear
+            rgba[:, :, :3] = srgb_decode(np.clip(rgba[:, :, :3], 0.0, 1.0))
         levels = mipmap_chain(rgba) if self.filter == "trilinear" else [rgba]
         self._flat, self._table = _pack(levels)
         self.height, self.width = rgba.shape[:2]
@@ -91,7 +99,8 @@ class Texture:
 
     def __repr__(self):
         return (f"Texture({self.width}x{self.height}, channels={self.channels}, "
-                f"filter={self.filter!r}, wrap={self.wrap!r}, levels={self.levels})")
+                f"filter={self.filter!r}, wrap={self.wrap!r}, srgb={self.srgb}, "
+                f"levels={self.levels})")
 
 
 def _wrap_pair(wrap):

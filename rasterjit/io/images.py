@@ -1,7 +1,8 @@
 """Images to and from files: linear float colour to 8 bits, and PNG (any Pillow format) out.
 
-Owns the one conversion rule of DESIGN.md, ``round(clamp(c, 0, 1) · 255)``; does not own
-colour management beyond it.
+Owns the one conversion rule of DESIGN.md, ``round(clamp(c, 0, 1) · 255)``, and the sRGB
+transfer functions (IEC 61966-2-1) for sRGB output and sRGB textures; no other colour
+management.
 """
 import os
 
@@ -27,3 +28,16 @@ def save_image(path, image):
         raise FileNotFoundError(f"cannot write {path}: folder {folder} does not exist")
     Image.fromarray(np.ascontiguousarray(pixels)).save(path)
     return path
+
+
+def srgb_encode(linear):
+    """Linear values to sRGB-encoded ones (IEC 61966-2-1): 12.92·c up to 0.0031308, then
+    1.055·c^(1/2.4) − 0.055; clamped to 0..1 first."""
+    c = np.clip(np.asarray(linear, np.float64), 0.0, 1.0)
+    return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1.0 / 2.4) - 0.055)
+
+
+def srgb_decode(encoded):
+    """sRGB-encoded values in 0..1 to linear ones, the inverse of :func:`srgb_encode`."""
+    c = np.asarray(encoded, np.float64)
+    return np.where(c <= 0.04045, c / 12.92, np.power((c + 0.055) / 1.055, 2.4))
