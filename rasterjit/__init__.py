@@ -4,7 +4,7 @@ The public names live here and nowhere else; see README.md for the API.
 """
 from . import draw, shapes
 from .framebuffer import Framebuffer
-from .io import load_mesh, save_mesh
+from .io import load_mesh, load_parts, read_mtl, save_mesh
 from .lights import AmbientLight, DirectionalLight, PointLight, SpotLight
 from .material import Material
 from .mesh import Mesh
@@ -18,7 +18,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "draw", "shapes", "Framebuffer", "Mesh", "Pipeline", "Material", "Texture", "load_mesh",
-    "save_mesh",
+    "load_parts", "read_mtl", "save_mesh",
     "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
     "compose", "frustum", "look_at", "normal_matrix", "ortho", "perspective", "rotate",
     "rotate_x", "rotate_y", "rotate_z", "scale", "transform_points", "translate", "viewport",

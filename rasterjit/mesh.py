@@ -138,6 +138,12 @@ class Mesh:
         return Mesh._trusted(self._vertices, self._faces, self.vertex_normals(weighting),
                              self._uvs, self._colors)
 
+    def with_uvs(self, uvs):
+        """A new Mesh sharing this one's arrays, with texture coordinates ``uvs`` (V, 2)
+        (None removes them)."""
+        uvs = None if uvs is None else _float_rows(uvs, "uvs", (2,), self.n_vertices)
+        return Mesh._trusted(self._vertices, self._faces, self._normals, uvs, self._colors)
+
     def normalized(self, size=1.0):
         """A new Mesh centred on the origin (its bounding box's centre) and scaled uniformly
         so that its largest extent is ``size``; normals are unchanged (uniform scale)."""
@@ -150,6 +156,28 @@ class Mesh:
         verts = ((self._vertices - (lo + hi) / 2) * factor).astype(np.float32)
         return Mesh._trusted(np.ascontiguousarray(verts), self._faces, self._normals,
                              self._uvs, self._colors)
+
+    def submesh(self, faces):
+        """A new Mesh of the triangles ``faces`` (indices, or a boolean mask over the faces),
+        in that order, keeping only the vertices they use (with their attributes)."""
+        idx = np.asarray(faces)
+        if idx.dtype == bool:
+            if idx.shape != (self.n_faces,):
+                raise ValueError(f"faces as a mask must have shape ({self.n_faces},), "
+                                 f"got {idx.shape}")
+            idx = np.flatnonzero(idx)
+        if idx.ndim != 1 or (idx.size and idx.dtype.kind not in "iu"):
+            raise TypeError(f"faces must be a 1-D array of face indices or a boolean mask, "
+                            f"got {idx.dtype} with shape {idx.shape}")
+        if idx.size and (idx.min() < -self.n_faces or idx.max() >= self.n_faces):
+            raise ValueError(f"faces indices must lie in 0..{self.n_faces - 1}")
+        tris = self._faces[idx]
+        used, inverse = np.unique(tris, return_inverse=True)
+
+        def keep(arr):
+            return None if arr is None else np.ascontiguousarray(arr[used])
+        return Mesh._trusted(keep(self._vertices), inverse.reshape(-1, 3).astype(np.int32),
+                             keep(self._normals), keep(self._uvs), keep(self._colors))
 
     @staticmethod
     def merge(meshes):

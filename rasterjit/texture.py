@@ -60,6 +60,21 @@ class Texture:
         self.height, self.width = rgba.shape[:2]
         self.texels = self.level(0)
 
+    @classmethod
+    def checker(cls, cells=8, size=256, colors=((1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), **kwargs):
+        """A ``size`` x ``size`` checkerboard of ``cells`` x ``cells`` squares alternating
+        between the two ``colors`` (grey, RGB or RGBA each; the square at uv (0, 0) has the
+        first); other keyword arguments go to :class:`Texture`."""
+        from .material import color4
+        cells = v.integer(cells, "cells", 1, 1 << 14)
+        size = v.integer(size, "size", cells, 1 << 14)
+        if not isinstance(colors, (tuple, list)) or len(colors) != 2:
+            raise ValueError(f"colors must be two colours, got {colors!r}"[:200])
+        pair = np.array([color4(c, f"colors[{i}]") for i, c in enumerate(colors)], np.float32)
+        idx = np.arange(size) * cells // size
+        parity = (idx[::-1, None] + idx[None, :]) % 2       # row 0 is the top: v = 1
+        return cls(pair[parity], **kwargs)
+
     @property
     def levels(self):
         """Number of mipmap levels stored: 1 unless the filter is "trilinear"."""

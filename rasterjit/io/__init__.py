@@ -1,7 +1,8 @@
-"""Files in and out: scene files (TOML) and images. Mesh files join here later."""
+"""Files in and out: mesh files, OBJ material libraries, scene files (TOML) and images."""
 from .images import save_image, to_uint8
 from .meshes import MeshFormatError, load_mesh, save_mesh
+from .mtl import load_parts, read_mtl
 from .scene import SceneError, load_scene, parse_scene, render_scene
 
-__all__ = ["MeshFormatError", "load_mesh", "save_mesh", "SceneError", "load_scene",
+__all__ = ["MeshFormatError", "load_mesh", "load_parts", "read_mtl", "save_mesh", "SceneError", "load_scene",
            "parse_scene", "render_scene", "save_image", "to_uint8"]

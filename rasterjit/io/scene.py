@@ -15,7 +15,9 @@ import numpy as np
 
 from .. import draw, lights, transforms
 from ..material import Material
+from ..texture import Texture
 from .meshes import load_mesh
+from .mtl import load_parts
 
 LIGHTS = {"ambient": lights.AmbientLight, "directional": lights.DirectionalLight,
           "point": lights.PointLight, "spot": lights.SpotLight}
@@ -170,6 +172,13 @@ def _positive(value, where):
     return out
 
 
+def _unit_number(value, where):
+    out = _number(value, where)
+    if not 0.0 <= out <= 1.0:
+        _fail(where, "a number in 0..1", value)
+    return out
+
+
 def _matrix(value, where):
     if not isinstance(value, list) or len(value) != 4:
         _fail(where, "a 4x4 matrix (4 rows of 4 numbers)", value)
@@ -256,12 +265,42 @@ LIGHT_KEYS = {
              "space": (_choice("world", "camera"), "world")},
 }
 
+def _wrap(value, where):
+    wraps = ("repeat", "clamp", "mirror")
+    if isinstance(value, list):
+        return _fixed(value, where, 2, _choice(*wraps), "[wrap_u, wrap_v]")
+    return _choice(*wraps)(value, where)
+
+
+def _pair_of_colors(value, where):
+    return _fixed(value, where, 2, _color, "two colours")
+
+
+TEXTURE_KEYS = {
+    "file": (_string, None), "checker": (_positive_int, None), "size": (_positive_int, 256),
+    "colors": (_pair_of_colors, [[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]),
+    "filter": (_choice("nearest", "bilinear", "trilinear"), "bilinear"),
+    "wrap": (_wrap, "repeat"), "srgb": (_boolean, False),
+}
+
+
+def _texture(value, where):
+    """A texture: an image path (relative to the scene) or a table of TEXTURE_KEYS."""
+    if isinstance(value, str):
+        value = {"file": value}
+    entry = _check_table(value, TEXTURE_KEYS, where)
+    if (entry["file"] is None) == (entry["checker"] is None):
+        raise SceneError(f"{where}: give exactly one of 'file' or 'checker'")
+    return entry
+
+
 MATERIAL_KEYS = {
     "diffuse": (_color, [0.8, 0.8, 0.8]), "ambient": (_color, None),
     "specular": (_color, [0.0, 0.0, 0.0]), "shininess": (_number, 32.0),
     "emission": (_color, [0.0, 0.0, 0.0]),
     "model": (_choice("blinn-phong", "phong", "oren-nayar", "cook-torrance"), "blinn-phong"),
-    "roughness": (_number, 0.5),
+    "roughness": (_number, 0.5), "texture": (_texture, None),
+    "texture_mode": (_choice("modulate", "replace"), "modulate"),
 }
 
 SHAPES = ("sphere", "cube", "plane", "grid", "torus", "cylinder")
@@ -271,9 +310,13 @@ MESH_KEYS = {
     "fit": (_positive, None), "flip": (_boolean, False),
     "translate": (_vector3, [0.0, 0.0, 0.0]), "rotate": (_rotations, []),
     "scale": (_scale, [1.0, 1.0, 1.0]),
-    "material": (_table, {}), "shading": (_choice("unlit", "flat", "gouraud", "phong"), "phong"),
+    "material": (_table, None),
+    "shading": (_choice("unlit", "flat", "gouraud", "phong"), "phong"),
     "cull": (_choice("none", "back", "front"), "none"), "wireframe": (_color, None),
     "two_sided": (_boolean, False),
+    "uv_scale": (lambda v, w: _fixed(v, w, 2, _positive, "[su, sv] numbers > 0"), [1.0, 1.0]),
+    "blend": (_choice("none", "over", "premultiplied", "add", "multiply"), "none"),
+    "depth_write": (_boolean, True), "alpha_test": (_unit_number, None),
     "lights": (_list_of_tables, None),
 }
 
@@ -353,7 +396,14 @@ def _check_mesh(table, where, base_dir):
         if not os.path.isfile(path):
             raise SceneError(f"{where}.file: mesh file not found: {path}")
         entry["path"] = path
-    entry["material"] = _check_table(entry["material"], MATERIAL_KEYS, f"{where}.material")
+    if entry["material"] is not None:
+        entry["material"] = _check_table(entry["material"], MATERIAL_KEYS, f"{where}.material")
+        texture = entry["material"]["texture"]
+        if texture is not None and texture["file"] is not None:
+            texture["path"] = os.path.join(base_dir, texture["file"])
+            if not os.path.isfile(texture["path"]):
+                raise SceneError(f"{where}.material.texture: image file not found: "
+                                 f"{texture['path']}")
     if entry["lights"] is not None:
         entry["lights"] = [_check_kind(light, LIGHT_KEYS, f"{where}.lights[{i}]")
                            for i, light in enumerate(entry["lights"])]
@@ -453,31 +503,67 @@ def _light_rig(lights, where):
     return rig
 
 
-def _mesh_of(entry):
+def _parts_of(entry):
+    """The entry's (mesh, material) parts: a shape, or a file's parts (an OBJ's materials
+    from its mtllib when the scene gives no material of its own)."""
     if entry["file"] is not None:
-        mesh = load_mesh(entry["path"])
+        parts = (load_parts(entry["path"]) if entry["material"] is None
+                 else [(load_mesh(entry["path"]), None)])
     else:
         from .. import shapes
-        mesh = getattr(shapes, entry["shape"])(**entry["params"])
-    return mesh.flipped() if entry["flip"] else mesh
+        parts = [(getattr(shapes, entry["shape"])(**entry["params"]), None)]
+    if entry["flip"]:
+        parts = [(mesh.flipped(), mat) for mesh, mat in parts]
+    if entry["uv_scale"] != [1.0, 1.0]:
+        parts = [(mesh.with_uvs(mesh.uvs * np.float32(entry["uv_scale"]))
+                  if mesh.uvs is not None else mesh, mat) for mesh, mat in parts]
+    if entry["material"] is not None:
+        parts = [(mesh, _material(entry["material"])) for mesh, _ in parts]
+    return parts
+
+
+def _material(table):
+    args = {k: val for k, val in table.items() if val is not None or k == "ambient"}
+    texture = args.pop("texture", None)
+    if texture is not None:
+        options = dict(filter=texture["filter"], wrap=texture["wrap"] if isinstance(
+            texture["wrap"], str) else tuple(texture["wrap"]), srgb=texture["srgb"])
+        if texture["file"] is not None:
+            args["texture"] = Texture(texture["path"], **options)
+        else:
+            args["texture"] = Texture.checker(texture["checker"], texture["size"],
+                                              texture["colors"], **options)
+    return Material(**args)
 
 
 def _draw_mesh(pipe, entry, shading=None):
-    mesh = _mesh_of(entry)
+    parts = _parts_of(entry)
+    lo = np.min([mesh.bounds()[0] for mesh, _ in parts if mesh.n_vertices] or [np.zeros(3)], 0)
+    hi = np.max([mesh.bounds()[1] for mesh, _ in parts if mesh.n_vertices] or [np.zeros(3)], 0)
     model = transforms.translate(entry["translate"])
     for angle, *axis in entry["rotate"]:
         model = model @ transforms.rotate(angle, axis)
     model = model @ transforms.scale(entry["scale"])
-    if entry["fit"] is not None and mesh.n_vertices:
-        lo, hi = mesh.bounds()
+    if entry["fit"] is not None:
         size = float(np.max(hi - lo)) or 1.0
         model = model @ transforms.scale(entry["fit"] / size) @ transforms.translate(-(lo + hi) / 2)
-    mat = {k: val for k, val in entry["material"].items() if val is not None or k == "ambient"}
     pipe.cull = entry["cull"]
-    pipe.draw(mesh, Material(**mat), model=model, shading=shading or entry["shading"],
-              two_sided=entry["two_sided"])
+    # opaque parts first, then (an OBJ's) see-through ones blended over them
+    order = sorted(parts, key=lambda part: _opacity(part[1]) < 1.0)
+    for mesh, material in order:
+        blend, depth_write = entry["blend"], entry["depth_write"]
+        if blend == "none" and entry["material"] is None and _opacity(material) < 1.0:
+            blend, depth_write = "over", False
+        pipe.draw(mesh, material, model=model, shading=shading or entry["shading"],
+                  two_sided=entry["two_sided"], blend=blend, depth_write=depth_write,
+                  alpha_test=entry["alpha_test"])
     if entry["wireframe"] is not None:
-        pipe.draw_wireframe(mesh, _channels(entry["wireframe"], 4), model=model)
+        for mesh, _ in parts:
+            pipe.draw_wireframe(mesh, _channels(entry["wireframe"], 4), model=model)
+
+
+def _opacity(material):
+    return 1.0 if material is None else float(material.diffuse[3])
 
 
 def _draw_layer(image, layer, channels, scale):
