@@ -92,13 +92,14 @@ def _wire_color(args):
 
 
 def _view(args):
-    from . import load_mesh, views
+    from . import load_parts, views
     from .io import save_image
-    mesh = load_mesh(args.mesh)
-    pipe = views.render_view(mesh, args.width or 800, args.height or 600,
+    parts = load_parts(args.mesh)
+    pipe = views.render_view(parts, args.width or 800, args.height or 600,
                              wireframe=_wire_color(args))
     save_image(args.output, pipe.to_array())
-    return f"wrote {args.output} ({pipe.width}x{pipe.height}, {mesh.n_faces} triangles) in {{seconds:.2f}} s"
+    triangles = sum(mesh.n_faces for mesh, _ in parts)
+    return f"wrote {args.output} ({pipe.width}x{pipe.height}, {triangles} triangles) in {{seconds:.2f}} s"
 
 
 def _turntable(args):
@@ -115,9 +116,8 @@ def _turntable(args):
 def _turntable_frames(args):
     if args.source.endswith(".toml"):
         return _scene_orbit(args)
-    from . import load_mesh, views
-    mesh = load_mesh(args.source)
-    return views.turntable(mesh, args.frames, width=args.width or 480,
+    from . import load_parts, views
+    return views.turntable(load_parts(args.source), args.frames, width=args.width or 480,
                            height=args.height or 360, wireframe=_wire_color(args))
 
 

@@ -50,32 +50,49 @@ def signed_volume(mesh):
     return float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum() / 6.0)
 
 
-def outward(mesh):
-    """The mesh with faces winding counter-clockwise seen from outside (flipped if needed)."""
-    return mesh.flipped() if mesh.n_faces and signed_volume(mesh) < 0 else mesh
-
-
 def render_view(mesh, width=800, height=600, wireframe=None, azimuth=0.0, elevation=0.0,
                 material=None, background=(0.12, 0.13, 0.16)):
     """A Pipeline holding ``mesh`` framed, lit by :func:`default_lights` and Phong shaded,
-    with an optional wireframe overlay colour."""
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
+    with an optional wireframe overlay colour. ``mesh`` may also be a list of ``(mesh,
+    material)`` parts (as :func:`rasterjit.load_parts` gives for an OBJ with materials):
+    a part's own material is used unless ``material`` is given, and see-through parts are
+    blended over the opaque ones."""
+    parts = _parts(mesh)
     pipe = Pipeline(width, height, background=background)
-    if mesh.n_faces == 0:
+    whole = Mesh.merge([m for m, _ in parts])
+    if whole.n_faces == 0:
         return pipe
-    mesh = outward(mesh)
-    fit_camera(pipe, mesh, azimuth, elevation)
+    if signed_volume(whole) < 0:         # faces wind clockwise seen from outside
+        parts = [(m.flipped(), mat) for m, mat in parts]
+    fit_camera(pipe, whole, azimuth, elevation)
     pipe.lights = default_lights()
-    material = material or Material(diffuse=(0.78, 0.76, 0.72), specular=0.25, shininess=40.0)
-    pipe.draw(mesh, material, shading="phong")
+    fallback = Material(diffuse=(0.78, 0.76, 0.72), specular=0.25, shininess=40.0)
+    chosen = [(m, material or mat or fallback) for m, mat in parts]
+    for m, mat in sorted(chosen, key=lambda part: part[1].diffuse[3] < 1.0):
+        see_through = mat.diffuse[3] < 1.0
+        pipe.draw(m, mat, shading="phong", blend="over" if see_through else None,
+                  depth_write=not see_through)
     if wireframe is not None:
-        pipe.draw_wireframe(mesh, wireframe)
+        for m, _ in parts:
+            pipe.draw_wireframe(m, wireframe)
     return pipe
 
 
+def _parts(mesh):
+    """``mesh`` (a Mesh, or a list of (Mesh, Material or None) pairs) as such a list."""
+    if isinstance(mesh, Mesh):
+        return [(mesh, None)]
+    if isinstance(mesh, (list, tuple)) and mesh and all(
+            isinstance(p, tuple) and len(p) == 2 and isinstance(p[0], Mesh)
+            and (p[1] is None or isinstance(p[1], Material)) for p in mesh):
+        return list(mesh)
+    raise TypeError(f"mesh must be a rasterjit.Mesh or a list of (Mesh, Material or None) "
+                    f"pairs, got {type(mesh).__name__}")
+
+
 def turntable(mesh, frames=36, **view_args):
-    """Yield ``frames`` (H, W, 3) uint8 images of the mesh turning once about the up axis."""
+    """Yield ``frames`` (H, W, 3) uint8 images of the mesh (or parts, as :func:`render_view`
+    takes) turning once about the up axis."""
     for i in range(frames):
         yield render_view(mesh, azimuth=360.0 * i / frames, **view_args).to_array()
 
