@@ -139,6 +139,7 @@ def light_rgb(nx, ny, nz, px, py, pz, material, dr, dg, db, ar, ag, ab, lights, 
     on_a = 1.0 - 0.5 * s2 / (s2 + 0.33)
     on_b = 0.45 * s2 / (s2 + 0.09)
     alpha = max(s2, GGX_MIN_ALPHA)
+    specular = material[7] != 0.0 or material[8] != 0.0 or material[9] != 0.0
     vlen = math.sqrt(px * px + py * py + pz * pz)
     vx, vy, vz = (-px / vlen, -py / vlen, -pz / vlen) if vlen > 0.0 else (0.0, 0.0, 1.0)
     for i in range(lights.shape[0]):
@@ -169,6 +170,8 @@ def light_rgb(nx, ny, nz, px, py, pz, material, dr, dg, db, ar, ag, ab, lights, 
         r += diffuse * dr * lights[i, 4]
         g += diffuse * dg * lights[i, 5]
         b += diffuse * db * lights[i, 6]
+        if not specular:                # a black specular adds nothing (and pow is dear)
+            continue
         if model == COOK_TORRANCE:
             sr, sg, sb = cook_torrance_specular(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndotl,
                                                 alpha, material[7], material[8], material[9])

@@ -52,11 +52,38 @@ def wrap_index(i, n, mode):
     Integer ``%`` takes the sign of the divisor, so the result is never negative.
     """
     if mode == REPEAT:
-        return i % n
+        return floor_mod(i, n)
     if mode == MIRROR:
-        k = i % (2 * n)
+        k = floor_mod(i, 2 * n)
         return k if k < n else 2 * n - 1 - k
     return min(max(i, 0), n - 1)
+
+
+@inline_kernel
+def wrap_pair(i, n, mode):
+    """The wrapped indices of texels ``i`` and ``i + 1`` (bilinear's two taps on one axis);
+    for REPEAT the second follows from the first without another modulo."""
+    i0 = wrap_index(i, n, mode)
+    if mode == REPEAT:
+        return i0, (i0 + 1 if i0 + 1 < n else i0 + 1 - n)
+    return i0, wrap_index(i + 1, n, mode)
+
+
+@inline_kernel
+def floor_mod(i, n):
+    """``i mod n`` (n > 0, result in 0..n−1) without a 64-bit integer division in the
+    common case: the quotient is estimated in floating point and corrected by one step,
+    which is exact while |i| < 2**52; beyond that (texel coordinates far outside the
+    texture) the integer ``%`` takes over."""
+    q = np.int64(math.floor(np.float64(i) / np.float64(n)))
+    r = i - q * n
+    if r < 0:
+        r += n
+    elif r >= n:
+        r -= n
+    if r < 0 or r >= n:
+        return i % n
+    return r
 
 
 @inline_kernel
@@ -116,10 +143,8 @@ def sample_bilinear(texels, table, level, wrap_u, wrap_v, u, v):
     beta = y - yf
     x0 = np.int64(xf)
     y0 = np.int64(yf)
-    i0 = wrap_index(x0, w, wrap_u)
-    i1 = wrap_index(x0 + 1, w, wrap_u)
-    j0 = wrap_index(y0, h, wrap_v)
-    j1 = wrap_index(y0 + 1, h, wrap_v)
+    i0, i1 = wrap_pair(x0, w, wrap_u)
+    j0, j1 = wrap_pair(y0, h, wrap_v)
     o00 = texel_offset(table, level, i0, j0)
     o10 = texel_offset(table, level, i1, j0)
     o01 = texel_offset(table, level, i0, j1)
