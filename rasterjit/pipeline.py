@@ -21,11 +21,11 @@ from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
 from .kernels.blend import BLEND_MODES, BLEND_NONE
-from .kernels.fragment import TEXTURE_MODES
+from .kernels.fragment import MODULATE, TEXTURE_MODES
 from .kernels.raster import DEPTH_FUNCS
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
-from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, PHONG, PHONG_MODEL,
-                            SHADING_MODES, UNLIT, UNLIT_COLORS)
+from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
+                            PHONG, PHONG_MODEL, SHADING_MODES, UNLIT, UNLIT_COLORS)
 from .lights import pack_lights
 from .material import Material
 from .mesh import Mesh
@@ -407,12 +407,15 @@ class _DrawState:
     def shade_stage(self):
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
         if self.general:
+            rest = self.vertex_rest
+            if self.variant == LAMBERT_TEXTURED:
+                rest = self.lambert_rest
             parallel.shade_general_stage(
-                self.ids, self.width, self.height, self.mode, self.mesh.faces, self.clip,
+                self.ids, self.width, self.height, self.variant, self.mesh.faces, self.clip,
                 self.eye, normals, self.colors, self.mesh.colors is not None,
-                self.vertex_rgba, self.vertex_rest, self.uvs, self.material, self.lights,
-                self.light_model, self.texels, self.table, self.tex,
-                self.pipe.color.reshape(-1))
+                self.vertex_rgba, rest, self.uvs, self.material, self.lights,
+                self.light_model, self.dir_lights, self.rgba, self.texels, self.table,
+                self.tex, self.pipe.color.reshape(-1))
             return
         variant, dir_lights, rgba = self.variant, self.dir_lights, self.rgba
         parallel.shade_stage(self.ids, self.width, self.height, variant, self.mesh.faces,
@@ -428,9 +431,10 @@ class _DrawState:
         dir_lights = np.zeros((0, 6))
         rgba = np.zeros(4)
         has_colors = self.mesh.colors is not None
-        if self.general:
+        textured = self.tex[0] != 0
+        if self.forward or (textured and self.tex[1] != MODULATE):
             return self.mode, dir_lights, rgba
-        if self.mode == UNLIT:
+        if self.mode == UNLIT and not textured:
             rgba[:] = mat[3:7]
             return (UNLIT_COLORS if has_colors else CONSTANT), dir_lights, rgba
         lights = self.lights
@@ -442,5 +446,10 @@ class _DrawState:
             rgba[3] = mat[6]
             dir_lights = np.ascontiguousarray(
                 np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7]])
+            if textured:                # the part of rgba the texture does not modulate
+                self.lambert_rest = np.zeros((1, 4))
+                self.lambert_rest[0, :3] = mat[11:14] + (0.0 if mat[14] != 0.0
+                                                         else mat[0:3] * self.ambient[:3])
+                return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
         return self.mode, dir_lights, rgba

@@ -395,3 +395,24 @@ def test_bad_texturing_and_blending_input_is_refused():
     with pytest.raises(TypeError, match="srgb"):
         pipe.to_array(srgb=1)
     assert (pipe.depth == 1).all()               # nothing was drawn by the refused calls
+
+
+@pytest.mark.parametrize("ambient", [None, (0.3, 0.1, 0.2)])
+@pytest.mark.parametrize("filter", ["nearest", "bilinear", "trilinear"])
+def test_textured_lambert_variant_matches_the_general_path(ambient, filter):
+    """Phong with directional lights only and a black specular runs the textured Lambert
+    kernel (run by run); the forward path (alpha_test=0 keeps every fragment) runs the
+    general one: the images agree."""
+    sphere = rj.shapes.sphere(segments=40, rings=20)
+    tex = rj.Texture(checker(32, 8), filter=filter)
+    mat = rj.Material(diffuse=(0.9, 0.8, 0.7), ambient=ambient, emission=(0.05, 0.02, 0.0),
+                      texture=tex)
+    images = []
+    for extra in ({}, {"alpha_test": 0.0}):
+        pipe = lit_pipe()
+        pipe.lights = [rj.AmbientLight(0.2), rj.DirectionalLight((-1, -0.5, -1)),
+                       rj.DirectionalLight((1, 0, -0.3), (0.3, 0.3, 0.5))]
+        pipe.draw(sphere, mat, **extra)
+        images.append(pipe.color.copy())
+    assert np.abs(images[0] - images[1]).max() < 1e-5
+    assert images[0][..., :3].std() > 0.05

@@ -7,11 +7,6 @@ two helpers serve both ways a draw can run: deferred (``shade_rows_general``, co
 visible pixels of an id buffer, for opaque draws) and forward (``forward.py``, fragment by
 fragment in submission order, for blending and alpha test).
 
-Texture coordinates are interpolated perspective-correctly as the ratio of two planes in
-NDC, u = U(x, y) / S(x, y) (``shade.face_attribute_planes``); their screen-space
-derivatives follow in closed form, ∂u/∂x = (U_x − u·S_x) / S, and give the level of detail
-of trilinear filtering (OpenGL 2.1 §3.8.8).
-
 "modulate": the texture multiplies the diffuse colour (material or vertex colour, rgba)
 and the ambient colour when it follows the diffuse; specular and emission are not
 textured. For Phong shading the product is lit per pixel. Flat and Gouraud light once per
@@ -23,14 +18,14 @@ the fragment colour (GL_REPLACE), no lighting.
 
 ``tex`` (5,) int64: [0] 1 when textured, [1] ``MODULATE`` / ``REPLACE``, [2] filter,
 [3] wrap u, [4] wrap v (codes of ``texture.py``); ``texels`` and ``table`` as there.
+Texture coordinates are interpolated and sampled by ``texture.sample_at``.
 """
 import numpy as np
 
 from .._jit import inline_kernel, kernel
 from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
                     phong_point)
-from .texture import (BILINEAR, NEAREST, lod_from_derivatives, sample_bilinear, sample_nearest,
-                      sample_trilinear)
+from .texture import sample_at
 
 TEXTURE_MODES = ("modulate", "replace")
 MODULATE, REPLACE = 0, 1
@@ -60,29 +55,6 @@ def general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs, mater
 
 
 @inline_kernel
-def texel(texels, table, tex, planes, xn, yn, width, height):
-    """The texture's rgba at NDC (xn, yn) of the current face (``planes`` from
-    ``general_face_setup``), filtered as ``tex`` says; trilinear picks its level from the
-    closed-form derivatives of (u, v) per pixel."""
-    s = planes[2, 0] * xn + planes[2, 1] * yn + planes[2, 2]
-    inv = 1.0 / s if s != 0.0 else 0.0
-    u = (planes[0, 0] * xn + planes[0, 1] * yn + planes[0, 2]) * inv
-    v = (planes[1, 0] * xn + planes[1, 1] * yn + planes[1, 2]) * inv
-    if tex[2] == NEAREST:
-        return sample_nearest(texels, table, 0, tex[3], tex[4], u, v)
-    if tex[2] == BILINEAR:
-        return sample_bilinear(texels, table, 0, tex[3], tex[4], u, v)
-    sx = inv * 2.0 / width             # d(xn)/d(column) = 2 / width
-    sy = inv * 2.0 / height            # |d(yn)/d(row)| = 2 / height
-    dudx = (planes[0, 0] - u * planes[2, 0]) * sx
-    dvdx = (planes[1, 0] - v * planes[2, 0]) * sx
-    dudy = (planes[0, 1] - u * planes[2, 1]) * sy
-    dvdy = (planes[1, 1] - v * planes[2, 1]) * sy
-    lod = lod_from_derivatives(dudx, dvdx, dudy, dvdy, table[0, 1], table[0, 2])
-    return sample_trilinear(texels, table, tex[3], tex[4], u, v, lod)
-
-
-@inline_kernel
 def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, has_colors,
                      vertex_rgba, vertex_rest, material, lights, ambient, texels, table, tex,
                      adj, planes, lit, base, out):
@@ -94,7 +66,7 @@ def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, 
     tr, tg, tb, ta = 1.0, 1.0, 1.0, 1.0
     textured = tex[0] != 0
     if textured:
-        tr, tg, tb, ta = texel(texels, table, tex, planes, xn, yn, width, height)
+        tr, tg, tb, ta = sample_at(texels, table, tex, planes, xn, yn, width, height)
         if tex[1] == REPLACE:
             out[0], out[1], out[2], out[3] = tr, tg, tb, ta
             return

@@ -183,16 +183,20 @@ def shade_stage(ids, width, height, variant, faces, clip, eye, normals, colors, 
 # --- textured, blended and alpha-tested draws (compiled only when such a draw runs) ------
 from .forward import forward_band
 from .fragment import shade_rows_general
+from .shade import LAMBERT_TEXTURED, shade_rows_lambert_textured
 
 
 @parallel_kernel
-def shade_general_stage(ids, width, height, mode, faces, clip, eye, normals, colors,
+def shade_general_stage(ids, width, height, variant, faces, clip, eye, normals, colors,
                         has_colors, vertex_rgba, vertex_rest, uvs, material, lights, ambient,
-                        texels, table, tex, color):
-    """Deferred general shading (textures, any mode) of the pixels this draw made visible,
-    band by band."""
+                        dir_lights, rgba_const, texels, table, tex, color):
+    """Deferred shading of textured draws: the pixels this draw made visible, band by band,
+    with ``shade_rows_lambert_textured`` for ``variant`` LAMBERT_TEXTURED (``rgba_const``
+    its constant term, ``vertex_rest`` (4,) its rest) or else the general kernel for the
+    shading mode ``variant``."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
     adj = np.empty((n_bands, 3, 3))
+    coef = np.empty((n_bands, 5, 3))
     planes = np.empty((n_bands, 3, 3))
     lit = np.empty((n_bands, 2, 4))
     base = np.empty((n_bands, 4))
@@ -200,10 +204,16 @@ def shade_general_stage(ids, width, height, mode, faces, clip, eye, normals, col
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, eye,
-                           normals, colors, has_colors, vertex_rgba, vertex_rest, uvs,
-                           material, lights, ambient, texels, table, tex, color, adj[band],
-                           planes[band], lit[band], base[band], rgba[band])
+        if variant == LAMBERT_TEXTURED:
+            shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip,
+                                        normals, dir_lights, rgba_const, color, adj[band],
+                                        coef[band], uvs, vertex_rest[0], texels, table, tex,
+                                        planes[band])
+        else:
+            shade_rows_general(row_min, row_max, ids, width, height, variant, faces, clip,
+                               eye, normals, colors, has_colors, vertex_rgba, vertex_rest,
+                               uvs, material, lights, ambient, texels, table, tex, color,
+                               adj[band], planes[band], lit[band], base[band], rgba[band])
 
 
 @parallel_kernel

@@ -31,6 +31,7 @@ import math
 import numpy as np
 
 from .._jit import inline_kernel, kernel
+from .texture import sample_at
 
 UNLIT = 0
 FLAT = 1
@@ -45,6 +46,11 @@ SHADING_MODES = ("unlit", "flat", "gouraud", "phong")
 CONSTANT = 4
 UNLIT_COLORS = 5
 LAMBERT = 6
+LAMBERT_TEXTURED = 7        # LAMBERT with a "modulate" texture (deferred draws)
+# what the untextured Lambert variant passes for the texture it does not read
+NO_TEXELS = np.zeros(4, np.float32)
+NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)
+NO_TEX = np.zeros(5, np.int64)
 # reflectance models (``material[15]``), read once per lit point: the branches are uniform
 # over a draw
 REFLECTANCE_MODELS = ("blinn-phong", "phong", "oren-nayar", "cook-torrance")
@@ -466,15 +472,14 @@ def lambert_run(row_color, c0, c1, sx, yn, coef, lx, ly, lz, kr, kg, kb):
         run[4 * i + 2] += ndotl * kb
 
 
-@kernel
-def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights,
-                       rgba, color, adj, coef):
-    """Phong shading reduced to Lambert (OpenGL 2.1 §2.14.1 with a black specular, only
-    directional lights, material colours): ``rgba[:3] + Σ max(n·l, 0)·K`` with the
-    interpolated normal renormalized; rows ``row_min..row_max``. ``dir_lights`` (L, 6):
-    unit direction towards the light, then K = diffuse·light colour; ``rgba`` (4,): the
-    emission + ambient term and the alpha. ``adj`` (3, 3), ``coef`` (4, 3) are scratch.
-    Works run by run (pixels of one face in a row), each light a vectorized loop."""
+@inline_kernel
+def lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
+                 color, adj, coef, textured, uvs, rest, texels, table, tex, planes):
+    """The body of ``shade_rows_lambert`` and ``shade_rows_lambert_textured`` (``textured``
+    is a constant in each): per run of one face, the constant term, each light's
+    vectorized ``lambert_run``, then, when textured, each pixel becomes
+    ``rest + t·(lit − rest)`` with t the texture's rgba (``fragment.py``: lighting is
+    affine in the diffuse colour; ``rest`` is the part without it)."""
     sx = 2.0 / width
     n_lights = dir_lights.shape[0]
     for r in range(row_min, row_max + 1):
@@ -499,4 +504,39 @@ def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normal
                     lambert_run(row_color, c, end, sx, yn, coef, dir_lights[i, 0],
                                 dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 3],
                                 dir_lights[i, 4], dir_lights[i, 5])
+                if textured:
+                    face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], uvs, 2,
+                                          adj, planes)
+                    for q in range(c, end):
+                        tr, tg, tb, ta = sample_at(texels, table, tex, planes,
+                                                   (q + 0.5) * sx - 1.0, yn, width, height)
+                        row_color[4 * q] = rest[0] + tr * (row_color[4 * q] - rest[0])
+                        row_color[4 * q + 1] = rest[1] + tg * (row_color[4 * q + 1] - rest[1])
+                        row_color[4 * q + 2] = rest[2] + tb * (row_color[4 * q + 2] - rest[2])
+                        row_color[4 * q + 3] *= ta
             c = end
+
+
+@kernel
+def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights,
+                       rgba, color, adj, coef):
+    """Phong shading reduced to Lambert (OpenGL 2.1 §2.14.1 with a black specular, only
+    directional lights, material colours): ``rgba[:3] + Σ max(n·l, 0)·K`` with the
+    interpolated normal renormalized; rows ``row_min..row_max``. ``dir_lights`` (L, 6):
+    unit direction towards the light, then K = diffuse·light colour; ``rgba`` (4,): the
+    emission + ambient term and the alpha. ``adj`` (3, 3), ``coef`` (4, 3) are scratch.
+    Works run by run (pixels of one face in a row), each light a vectorized loop."""
+    lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
+                 color, adj, coef, False, normals, rgba, NO_TEXELS, NO_TABLE, NO_TEX, adj)
+
+
+@kernel
+def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
+                                dir_lights, rgba, color, adj, coef, uvs, rest, texels, table,
+                                tex, planes):
+    """``shade_rows_lambert`` with a texture modulating the diffuse colour: ``uvs`` (V, 2),
+    ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
+    when the ambient colour does not follow the diffuse), the packed texture and its codes
+    ``tex`` (``fragment.py``); ``planes`` (3, 3) scratch."""
+    lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
+                 color, adj, coef, True, uvs, rest, texels, table, tex, planes)

@@ -253,3 +253,29 @@ def sample_many(texels, table, filter, wrap_u, wrap_v, uv, lod, out):
             out[k, 2] = b
             out[k, 3] = a
     return n
+
+
+@inline_kernel
+def sample_at(texels, table, tex, planes, xn, yn, width, height):
+    """The texture's rgba at NDC (xn, yn) of a face whose texture coordinates are the
+    planes ``planes`` (3, 3) — rows U, V, S with u = U·(xn, yn, 1) / S·(xn, yn, 1), the
+    perspective-correct interpolation (``shade.face_attribute_planes``) — filtered as the
+    codes ``tex`` (5,) say ([2] filter, [3] wrap u, [4] wrap v). Trilinear takes its level
+    of detail (OpenGL 2.1 §3.8.8) from the closed-form screen derivatives of (u, v):
+    ∂u/∂x = (U_x − u·S_x) / S, times d(xn)/d(column) = 2 / width (rows likewise)."""
+    s = planes[2, 0] * xn + planes[2, 1] * yn + planes[2, 2]
+    inv = 1.0 / s if s != 0.0 else 0.0
+    u = (planes[0, 0] * xn + planes[0, 1] * yn + planes[0, 2]) * inv
+    v = (planes[1, 0] * xn + planes[1, 1] * yn + planes[1, 2]) * inv
+    if tex[2] == NEAREST:
+        return sample_nearest(texels, table, 0, tex[3], tex[4], u, v)
+    if tex[2] == BILINEAR:
+        return sample_bilinear(texels, table, 0, tex[3], tex[4], u, v)
+    sx = inv * 2.0 / width             # d(xn)/d(column) = 2 / width
+    sy = inv * 2.0 / height            # |d(yn)/d(row)| = 2 / height
+    dudx = (planes[0, 0] - u * planes[2, 0]) * sx
+    dvdx = (planes[1, 0] - v * planes[2, 0]) * sx
+    dudy = (planes[0, 1] - u * planes[2, 1]) * sy
+    dvdy = (planes[1, 1] - v * planes[2, 1]) * sy
+    lod = lod_from_derivatives(dudx, dvdx, dudy, dvdy, table[0, 1], table[0, 2])
+    return sample_trilinear(texels, table, tex[3], tex[4], u, v, lod)
