@@ -186,3 +186,35 @@ def test_shipped_texture_scenes_render(name):
     assert img.shape == (100, 200, 3)
     assert img.std() > 0.1                      # not a flat image
     assert len(np.unique(np.rint(img * 255).reshape(-1, 3), axis=0)) > 50
+
+
+def test_submesh_keeps_the_used_vertices_with_their_attributes():
+    sphere = rj.shapes.sphere(segments=8, rings=4)
+    picked = np.array([5, 2, 9])
+    part = sphere.submesh(picked)
+    assert part.n_faces == 3
+    assert np.array_equal(part.vertices[part.faces], sphere.vertices[sphere.faces[picked]])
+    assert np.array_equal(part.uvs[part.faces], sphere.uvs[sphere.faces[picked]])
+    assert np.array_equal(part.normals[part.faces], sphere.normals[sphere.faces[picked]])
+    assert part.n_vertices == len(np.unique(sphere.faces[picked]))
+    mask = np.zeros(sphere.n_faces, bool)
+    mask[picked] = True
+    assert np.array_equal(sphere.submesh(mask).faces.shape, (3, 3))
+    assert sphere.submesh(np.array([], np.int64)).n_faces == 0
+    with pytest.raises(ValueError, match="faces"):
+        sphere.submesh([sphere.n_faces])
+    with pytest.raises(ValueError, match="mask"):
+        sphere.submesh(np.zeros(3, bool))
+    with pytest.raises(TypeError, match="faces"):
+        sphere.submesh(np.array([0.5]))
+
+
+def test_with_uvs_replaces_and_checks_the_uvs():
+    cube = rj.shapes.cube()
+    scaled = cube.with_uvs(cube.uvs * 2)
+    assert np.array_equal(scaled.uvs, cube.uvs * 2) and scaled.vertices is cube.vertices
+    assert cube.with_uvs(None).uvs is None
+    with pytest.raises(ValueError, match="uvs"):
+        cube.with_uvs(np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="uvs"):
+        cube.with_uvs(np.full((cube.n_vertices, 2), np.nan))
