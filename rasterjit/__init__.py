@@ -2,7 +2,9 @@
 
 The public names live here and nowhere else; see README.md for the API.
 """
-from . import draw, shapes
+from . import draw, errors, shapes
+from .errors import (FileFormatError, InputError, InputTypeError, MeshFileError, RasterjitError,
+                     ResourceLimitError, SceneError)
 from .framebuffer import Framebuffer
 from .io import load_mesh, save_mesh
 from .lights import AmbientLight, DirectionalLight, PointLight, SpotLight
@@ -17,10 +19,12 @@ from .transforms import (compose, frustum, look_at, normal_matrix, ortho, perspe
 __version__ = "0.1.0"
 
 __all__ = [
-    "draw", "shapes", "Framebuffer", "Mesh", "Pipeline", "Material", "Texture", "load_mesh",
-    "save_mesh",
+    "draw", "errors", "shapes", "Framebuffer", "Mesh", "Pipeline", "Material", "Texture",
+    "load_mesh", "save_mesh",
     "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
     "compose", "frustum", "look_at", "normal_matrix", "ortho", "perspective", "rotate",
     "rotate_x", "rotate_y", "rotate_z", "scale", "transform_points", "translate", "viewport",
+    "RasterjitError", "InputError", "InputTypeError", "FileFormatError", "MeshFileError",
+    "SceneError", "ResourceLimitError",
     "__version__",
 ]

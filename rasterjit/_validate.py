@@ -2,11 +2,18 @@
 
 Every public function converts its inputs here before any kernel sees them, so the
 kernels may assume C-contiguous arrays of the dtypes they were compiled for. Each error
-names the argument, what was expected and what was given. Nothing here loops over pixels.
+names the argument, what was expected and what was given (``InputError`` /
+``InputTypeError`` from ``rasterjit.errors``). Nothing here loops over pixels.
+
+Also owns the memory budget (:func:`check_memory`): objects whose arrays would exceed it
+are refused with a ``ResourceLimitError`` before anything is allocated.
 """
 import numbers
+import os
 
 import numpy as np
+
+from .errors import InputError, InputTypeError, ResourceLimitError
 
 IMAGE_DTYPES = (np.uint8, np.float32)
 MAX_CHANNELS = 4
@@ -29,18 +36,18 @@ def image_target(image, name="image"):
     Accepts (H, W) or (H, W, C) arrays, C in 1..4, dtype uint8 or float32, writable.
     """
     if not isinstance(image, np.ndarray):
-        raise TypeError(f"{name} must be a numpy array, got {_describe(image)}")
+        raise InputTypeError(f"{name} must be a numpy array, got {_describe(image)}")
     if image.dtype not in IMAGE_DTYPES:
-        raise TypeError(f"{name} must have dtype uint8 or float32, got {image.dtype} "
-                        f"(convert with {name}.astype(np.float32))")
+        raise InputTypeError(f"{name} must have dtype uint8 or float32, got {image.dtype} "
+                             f"(convert with {name}.astype(np.float32))")
     if image.ndim not in (2, 3):
-        raise ValueError(f"{name} must have shape (H, W) or (H, W, C), got {image.shape}")
+        raise InputError(f"{name} must have shape (H, W) or (H, W, C), got {image.shape}")
     if image.ndim == 3 and not 1 <= image.shape[2] <= MAX_CHANNELS:
-        raise ValueError(f"{name} must have 1 to {MAX_CHANNELS} channels, got {image.shape[2]}")
+        raise InputError(f"{name} must have 1 to {MAX_CHANNELS} channels, got {image.shape[2]}")
     if image.shape[0] == 0 or image.shape[1] == 0:
-        raise ValueError(f"{name} must not be empty, got shape {image.shape}")
+        raise InputError(f"{name} must not be empty, got shape {image.shape}")
     if not image.flags.writeable:
-        raise ValueError(f"{name} is read-only; pass a writable array (e.g. {name}.copy())")
+        raise InputError(f"{name} is read-only; pass a writable array (e.g. {name}.copy())")
     work = image if image.flags.c_contiguous else np.ascontiguousarray(image)
     work = work.reshape(image.shape[0], image.shape[1], -1)
     return work, image
@@ -55,14 +62,14 @@ def image_commit(work, original):
 def image_source(image, name="image"):
     """A read-only image input: C-contiguous (H, W, C) of uint8 or float32."""
     if not isinstance(image, np.ndarray):
-        raise TypeError(f"{name} must be a numpy array, got {_describe(image)}")
+        raise InputTypeError(f"{name} must be a numpy array, got {_describe(image)}")
     if image.dtype not in IMAGE_DTYPES:
-        raise TypeError(f"{name} must have dtype uint8 or float32, got {image.dtype}")
+        raise InputTypeError(f"{name} must have dtype uint8 or float32, got {image.dtype}")
     if image.ndim not in (2, 3) or (image.ndim == 3 and not 1 <= image.shape[2] <= MAX_CHANNELS):
-        raise ValueError(f"{name} must have shape (H, W) or (H, W, C) with C in 1..4, "
+        raise InputError(f"{name} must have shape (H, W) or (H, W, C) with C in 1..4, "
                          f"got {image.shape}")
     if image.shape[0] == 0 or image.shape[1] == 0:
-        raise ValueError(f"{name} must not be empty, got shape {image.shape}")
+        raise InputError(f"{name} must not be empty, got shape {image.shape}")
     return np.ascontiguousarray(image).reshape(image.shape[0], image.shape[1], -1)
 
 
@@ -107,26 +114,26 @@ def color_values(color, channels, dtype, name="color", rows=None):
     try:
         arr = np.asarray(color, dtype=np.float64)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a number or a sequence of numbers, "
-                        f"got {_describe(color)}") from None
+        raise InputTypeError(f"{name} must be a number or a sequence of numbers, "
+                             f"got {_describe(color)}") from None
     if arr.ndim == 0:
         arr = np.full((1, channels), float(arr))
     elif arr.ndim == 1:
         if arr.shape[0] != channels:
-            raise ValueError(f"{name} must have {channels} value(s) to match the image's "
+            raise InputError(f"{name} must have {channels} value(s) to match the image's "
                              f"channels, got {arr.shape[0]}")
         arr = arr.reshape(1, channels)
     elif arr.ndim == 2 and rows is not None:
         if arr.shape != (rows, channels):
-            raise ValueError(f"{name} as one colour per item must have shape "
+            raise InputError(f"{name} as one colour per item must have shape "
                              f"({rows}, {channels}), got {arr.shape}")
     else:
-        raise ValueError(f"{name} must be a scalar or {channels} values, got shape {arr.shape}")
+        raise InputError(f"{name} must be a scalar or {channels} values, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {color!r}"[:200])
+        raise InputError(f"{name} must be finite, got {color!r}"[:200])
     if dtype == np.uint8:
         if arr.min() < 0 or arr.max() > 255:
-            raise ValueError(f"{name} must lie in 0..255 for a uint8 image, got "
+            raise InputError(f"{name} must lie in 0..255 for a uint8 image, got "
                              f"values in [{arr.min():g}, {arr.max():g}]")
         return np.ascontiguousarray(np.rint(arr).astype(np.uint8))
     return np.ascontiguousarray(arr.astype(dtype))
@@ -136,13 +143,13 @@ def float_points(points, name="points", min_points=1, dims=2):
     """A finite (N, dims) float64 C-contiguous array with at least ``min_points`` rows."""
     arr = numeric_array(points, name)
     if arr.ndim != 2 or arr.shape[1] != dims:
-        raise ValueError(f"{name} must have shape (N, {dims}), got {arr.shape}")
+        raise InputError(f"{name} must have shape (N, {dims}), got {arr.shape}")
     if arr.shape[0] < min_points:
-        raise ValueError(f"{name} must have at least {min_points} point(s), got {arr.shape[0]}")
+        raise InputError(f"{name} must have at least {min_points} point(s), got {arr.shape[0]}")
     arr = np.ascontiguousarray(arr, dtype=np.float64)
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name} must be finite; {name}[{bad[0]}, {bad[1]}] is {arr[tuple(bad)]}")
+        raise InputError(f"{name} must be finite; {name}[{bad[0]}, {bad[1]}] is {arr[tuple(bad)]}")
     return arr
 
 
@@ -155,11 +162,11 @@ def int_array(values, name, shape_text, limit=COORD_LIMIT):
     arr = numeric_array(values, name)
     if arr.dtype.kind == "f":
         if not np.all(np.isfinite(arr)):
-            raise ValueError(f"{name} must be finite integers {shape_text}, found NaN or inf")
+            raise InputError(f"{name} must be finite integers {shape_text}, found NaN or inf")
         if not np.all(arr == np.round(arr)):
-            raise ValueError(f"{name} must hold integers {shape_text}, found fractional values")
+            raise InputError(f"{name} must hold integers {shape_text}, found fractional values")
     if arr.size and (arr.max() > limit or arr.min() < -limit):
-        raise ValueError(f"{name} coordinates must lie within ±2**30, got values in "
+        raise InputError(f"{name} coordinates must lie within ±2**30, got values in "
                          f"[{arr.min()}, {arr.max()}]")
     return np.ascontiguousarray(arr, dtype=np.int64)
 
@@ -169,10 +176,10 @@ def numeric_array(values, name):
     try:
         arr = np.asarray(values)
     except (TypeError, ValueError) as exc:
-        raise TypeError(f"{name} must be array-like of numbers: {exc}") from None
+        raise InputTypeError(f"{name} must be array-like of numbers: {exc}") from None
     if arr.dtype.kind not in "iuf":
-        raise TypeError(f"{name} must be numeric, got dtype {arr.dtype}"
-                        + (" (ragged input?)" if arr.dtype == object else ""))
+        raise InputTypeError(f"{name} must be numeric, got dtype {arr.dtype}"
+                             + (" (ragged input?)" if arr.dtype == object else ""))
     return arr
 
 
@@ -180,26 +187,26 @@ def float_point(value, name, dims=2):
     """A single finite point as a (dims,) float64 array."""
     arr = numeric_array(value, name)
     if arr.shape != (dims,):
-        raise ValueError(f"{name} must be {dims} numbers, got shape {arr.shape}")
+        raise InputError(f"{name} must be {dims} numbers, got shape {arr.shape}")
     return float_points(arr.reshape(1, dims), name, dims=dims)[0]
 
 
 def integer(value, name, minimum=None, maximum=None):
     """An int (numpy integers accepted, bools refused) within the given bounds."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"{name} must be an integer, got {_describe(value)}")
+        raise InputTypeError(f"{name} must be an integer, got {_describe(value)}")
     value = int(value)
     if minimum is not None and value < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
+        raise InputError(f"{name} must be >= {minimum}, got {value}")
     if maximum is not None and value > maximum:
-        raise ValueError(f"{name} must be <= {maximum}, got {value}")
+        raise InputError(f"{name} must be <= {maximum}, got {value}")
     return value
 
 
 def choice(value, name, options):
     """One of ``options`` (strings); the message lists them."""
     if not isinstance(value, str) or value not in options:
-        raise ValueError(f"{name} must be one of {', '.join(repr(o) for o in options)}, "
+        raise InputError(f"{name} must be one of {', '.join(repr(o) for o in options)}, "
                          f"got {value!r}")
     return value
 
@@ -207,8 +214,56 @@ def choice(value, name, options):
 def positive_number(value, name):
     """A finite real number > 0 as a Python float (bools and non-numbers refused)."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} must be a number, got {_describe(value)}")
+        raise InputTypeError(f"{name} must be a number, got {_describe(value)}")
     value = float(value)
     if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        raise InputError(f"{name} must be a finite number > 0, got {value!r}")
     return value
+
+
+# --- resource limits ------------------------------------------------------------------------
+# The memory budget: what one object's arrays (a framebuffer, a texture, a mesh, a draw's
+# work buffers, a mask) may take. The environment variable overrides the default, which is
+# a fraction of physical memory (FALLBACK_BUDGET where the OS does not say).
+BUDGET_ENV = "RASTERJIT_MEMORY_LIMIT"
+BUDGET_FRACTION = 0.5
+FALLBACK_BUDGET = 8 << 30
+_UNITS = {"": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
+
+
+def memory_budget():
+    """The memory budget in bytes: ``$RASTERJIT_MEMORY_LIMIT`` (bytes, or with a K/M/G/T
+    suffix, powers of 1024) when set, else half of physical memory."""
+    text = os.environ.get(BUDGET_ENV, "").strip()
+    if text:
+        unit = text[-1].upper() if text[-1].isalpha() else ""
+        number = text[:-1] if unit else text
+        if unit not in _UNITS or not number.isdigit():
+            raise InputError(f"{BUDGET_ENV} must be a byte count like 4000000000 or 4G, "
+                             f"got {text!r}")
+        return int(number) * _UNITS[unit]
+    try:
+        physical = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (AttributeError, ValueError, OSError):
+        return FALLBACK_BUDGET
+    return int(physical * BUDGET_FRACTION) if physical > 0 else FALLBACK_BUDGET
+
+
+def _bytes_text(n):
+    for unit, size in (("TiB", 1 << 40), ("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if n >= size:
+            return f"{n / size:.1f} {unit}"
+    return f"{n} bytes"
+
+
+def check_memory(needed, what):
+    """Raise ResourceLimitError when ``needed`` bytes (a Python int, never overflowing)
+    exceed :func:`memory_budget`; ``what`` says what would be allocated, e.g.
+    "a 65536x65536 framebuffer (24 bytes per pixel)"."""
+    budget = memory_budget()
+    if needed > budget:
+        source = (f"${BUDGET_ENV}" if os.environ.get(BUDGET_ENV, "").strip()
+                  else f"half the physical memory; set ${BUDGET_ENV} to change it")
+        raise ResourceLimitError(f"{what} would need {_bytes_text(needed)}, more than the "
+                                 f"memory budget of {_bytes_text(budget)} ({source})",
+                                 needed=needed, budget=budget)

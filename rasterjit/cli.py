@@ -15,6 +15,7 @@ import sys
 import time
 
 from . import __version__
+from .errors import RasterjitError
 
 
 def _parser():
@@ -60,7 +61,6 @@ class _UsageError(ValueError):
 
 def main(argv=None):
     args = _parser().parse_args(argv)
-    from .io import MeshFormatError, SceneError
     try:
         for name in ("width", "height", "frames"):
             value = getattr(args, name, None)
@@ -68,8 +68,7 @@ def main(argv=None):
                 raise _UsageError(f"--{name} must be >= 1, got {value}")
         start = time.perf_counter()
         message = COMMANDS[args.command](args)
-    except (SceneError, MeshFormatError, _UsageError, FileNotFoundError, OSError,
-            ValueError) as exc:
+    except (RasterjitError, OSError, ValueError) as exc:
         print(f"rasterjit: error: {exc}", file=sys.stderr)
         return 2
     if message and not getattr(args, "quiet", False):

@@ -13,6 +13,7 @@ from numba import get_num_threads as _get_num_threads
 
 from . import _validate as v
 from ._jit import parallel_section
+from .errors import InputError, InputTypeError
 from .kernels import flood as _flood
 from .kernels import interp as _interp
 from .kernels import line as _line
@@ -36,7 +37,7 @@ def line(x0, y0, x1, y1):
               for value, name in ((x0, "x0"), (y0, "y0"), (x1, "x1"), (y1, "y1"))]
     n = max(abs(coords[2] - coords[0]), abs(coords[3] - coords[1])) + 1
     if n > MAX_LINE_PIXELS:
-        raise ValueError(f"line from ({x0}, {y0}) to ({x1}, {y1}) has {n} pixels, more than "
+        raise InputError(f"line from ({x0}, {y0}) to ({x1}, {y1}) has {n} pixels, more than "
                          f"{MAX_LINE_PIXELS}; draw it clipped with draw.lines instead")
     out = np.empty((n, 2), dtype=np.int32)
     _line.line_pixels(*coords, out)
@@ -57,7 +58,7 @@ def lines(image, segments, color):
     if segs.ndim == 1 and segs.shape[0] == 4:
         segs = segs.reshape(1, 4)
     if segs.ndim != 2 or segs.shape[1] != 4:
-        raise ValueError(f"segments must have shape (N, 4), got {segs.shape}")
+        raise InputError(f"segments must have shape (N, 4), got {segs.shape}")
     colors = v.color_values(color, work.shape[2], work.dtype, rows=segs.shape[0])
     with parallel_section():
         count = _parallel.draw_segments_banded(work, segs, colors, 2 * _get_num_threads())
@@ -99,7 +100,7 @@ def _bad_points(vertices, starts):
              f"points[{ring}][{bad[0] - starts[ring]}, {bad[1]}]")
     value = vertices[tuple(bad)]
     problem = "must be finite" if not np.isfinite(value) else f"must lie within ±{limit:g}"
-    return ValueError(f"points {problem}; {where} is {value}")
+    return InputError(f"points {problem}; {where} is {value}")
 
 
 def fill_polygon(image, points, color, rule="evenodd"):
@@ -136,10 +137,11 @@ def polygon_mask(points, height, width, rule="evenodd"):
     """The (height, width) bool mask of the pixels :func:`fill_polygon` would cover.
 
     ``points`` and ``rule`` as in :func:`fill_polygon`; ``height`` and ``width`` are
-    integers >= 1.
+    integers >= 1 (one byte per pixel must fit the memory budget).
     """
     height = v.integer(height, "height", minimum=1)
     width = v.integer(width, "width", minimum=1)
+    v.check_memory(height * width, f"a {height}x{width} polygon mask")
     vertices, starts = _polygon_contours(points)
     fill = _POLYGON_RULES[v.choice(rule, "rule", tuple(_POLYGON_RULES))]
     scratch = np.zeros((height, width, 1), np.uint8)
@@ -151,18 +153,17 @@ def polygon_mask(points, height, width, rule="evenodd"):
 # --- flood fill and boundary fill (kernels/flood.py) ---------------------------------
 
 
-
 def _flood_seed(seed, width, height):
     """The seed pixel (x, y) = (column, row) as ints inside a width x height image."""
     try:
         sx, sy = seed
     except (TypeError, ValueError):
-        raise TypeError(f"seed must be a pair (x, y) of integers, got "
-                        f"{v._describe(seed)}") from None
+        raise InputTypeError(f"seed must be a pair (x, y) of integers, got "
+                             f"{v._describe(seed)}") from None
     x = v.integer(sx, "seed x")
     y = v.integer(sy, "seed y")
     if not (0 <= x < width and 0 <= y < height):
-        raise ValueError(f"seed (x, y) = ({x}, {y}) lies outside the image: x must be in "
+        raise InputError(f"seed (x, y) = ({x}, {y}) lies outside the image: x must be in "
                          f"0..{width - 1} and y in 0..{height - 1}")
     return x, y
 
@@ -171,7 +172,7 @@ def _flood_widen(connectivity):
     """0 for 4-connectivity, 1 for 8 (how far a scan range reaches past a run)."""
     value = v.integer(connectivity, "connectivity")
     if value not in (4, 8):
-        raise ValueError(f"connectivity must be 4 or 8, got {value}")
+        raise InputError(f"connectivity must be 4 or 8, got {value}")
     return 1 if value == 8 else 0
 
 
@@ -180,15 +181,15 @@ def _flood_tolerance(tolerance, channels):
     try:
         arr = np.asarray(tolerance, dtype=np.float64)
     except (TypeError, ValueError):
-        raise TypeError(f"tolerance must be a number or {channels} numbers, got "
-                        f"{v._describe(tolerance)}") from None
+        raise InputTypeError(f"tolerance must be a number or {channels} numbers, got "
+                             f"{v._describe(tolerance)}") from None
     if arr.ndim == 0:
         arr = np.full(channels, float(arr))
     elif arr.shape != (channels,):
-        raise ValueError(f"tolerance must be a scalar or {channels} value(s) to match the "
+        raise InputError(f"tolerance must be a scalar or {channels} value(s) to match the "
                          f"image's channels, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)) or np.any(arr < 0):
-        raise ValueError(f"tolerance must be finite and >= 0, got {tolerance!r}"[:200])
+        raise InputError(f"tolerance must be finite and >= 0, got {tolerance!r}"[:200])
     return np.ascontiguousarray(arr)
 
 
@@ -273,7 +274,7 @@ def barycentric(p, a, b, c):
     a, b, c = (v.float_point(q, name) for q, name in ((a, "a"), (b, "b"), (c, "c")))
     area = _cross(b - a, c - a)
     if area == 0.0:
-        raise ValueError(f"a, b, c must span a triangle of nonzero area, got {a}, {b}, {c}")
+        raise InputError(f"a, b, c must span a triangle of nonzero area, got {a}, {b}, {c}")
     alpha = _cross(b - pts, c - pts) / area
     beta = _cross(c - pts, a - pts) / area
     gamma = 1.0 - alpha - beta
@@ -302,10 +303,10 @@ def fill_triangles(image, triangles, colors, method="barycentric"):
     if tris.shape == (3, 2):
         tris = tris.reshape(1, 3, 2)
     if tris.ndim != 3 or tris.shape[1:] != (3, 2):
-        raise ValueError(f"triangles must have shape (N, 3, 2) or (3, 2), got {tris.shape}")
+        raise InputError(f"triangles must have shape (N, 3, 2) or (3, 2), got {tris.shape}")
     tris = v.float_points(tris.reshape(-1, 2), "triangles").reshape(-1, 3, 2)
     if np.abs(tris).max() > TRIANGLE_LIMIT:
-        raise ValueError("triangles vertices must lie within ±2**20 pixels")
+        raise InputError("triangles vertices must lie within ±2**20 pixels")
     cols = _vertex_colors(colors, tris.shape[0], work.shape[2])
     quantize = work.dtype == np.uint8
     count = _interp.fill_triangles(work, tris, cols, scanline, quantize)
@@ -327,10 +328,10 @@ def _vertex_colors(colors, n, channels):
     if arr.shape == (3, channels):
         arr = np.broadcast_to(arr, (n, 3, channels))
     if arr.shape != (n, 3, channels):
-        raise ValueError(f"colors must be one colour, (3, {channels}) vertex colours or "
+        raise InputError(f"colors must be one colour, (3, {channels}) vertex colours or "
                          f"({n}, 3, {channels}), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise ValueError("colors must be finite")
+        raise InputError("colors must be finite")
     return np.ascontiguousarray(arr)
 
 
@@ -343,13 +344,13 @@ def _triangulate_rings(points, holes):
     if holes is None:
         return rings
     if isinstance(holes, np.ndarray) and holes.ndim != 3:
-        raise ValueError("holes must be a sequence of (N, 2) arrays (wrap a single hole in "
+        raise InputError("holes must be a sequence of (N, 2) arrays (wrap a single hole in "
                          f"a list: holes=[hole]), got an array of shape {holes.shape}")
     try:
         hole_list = list(holes)
     except TypeError:
-        raise TypeError("holes must be a sequence of (N, 2) arrays, got "
-                        f"{type(holes).__name__}") from None
+        raise InputTypeError("holes must be a sequence of (N, 2) arrays, got "
+                             f"{type(holes).__name__}") from None
     for i, hole in enumerate(hole_list):
         rings.append(v.float_points(hole, f"holes[{i}]", min_points=3))
     return rings

@@ -9,15 +9,31 @@ import io
 import numpy as np
 
 from . import _validate as v
+from .errors import InputError
 from .io.images import save_image, to_uint8
+
+MAX_SIDE = 1 << 16
+# Bytes per pixel a frame takes: RGBA float32 colour, float32 depth and the pipeline's
+# int32 visible-face ids; checked against the memory budget before allocating.
+BYTES_PER_PIXEL = 24
+
+
+def check_size(width, height):
+    """``(width, height)`` as ints in 1..MAX_SIDE whose frame fits the memory budget
+    (InputError / InputTypeError / ResourceLimitError otherwise)."""
+    width = v.integer(width, "width", minimum=1, maximum=MAX_SIDE)
+    height = v.integer(height, "height", minimum=1, maximum=MAX_SIDE)
+    v.check_memory(width * height * BYTES_PER_PIXEL,
+                   f"a {width}x{height} framebuffer ({BYTES_PER_PIXEL} bytes per pixel: "
+                   f"colour, depth and face ids)")
+    return width, height
 
 
 class Framebuffer:
     """``color`` (H, W, 4) float32 linear RGBA; ``depth`` (H, W) float32, 1.0 = far/empty."""
 
     def __init__(self, width, height, background=(0.0, 0.0, 0.0)):
-        self.width = v.integer(width, "width", minimum=1, maximum=1 << 16)
-        self.height = v.integer(height, "height", minimum=1, maximum=1 << 16)
+        self.width, self.height = check_size(width, height)
         self.background = background_rgba(background)
         self.color = np.empty((self.height, self.width, 4), np.float32)
         self.depth = np.empty((self.height, self.width), np.float32)
@@ -53,5 +69,6 @@ def background_rgba(background):
     if values.size == 3:
         values = np.append(values, 1.0)
     if values.size != 4 or not np.all(np.isfinite(values)):
-        raise ValueError(f"background must be a grey value, RGB or RGBA, finite; got {background!r}")
+        raise InputError(f"background must be a grey value, RGB or RGBA, finite; "
+                         f"got {background!r}")
     return values.astype(np.float32)

@@ -11,6 +11,7 @@ cone) with intensity cos(angle)^exponent. AmbientLights add up to the scene ambi
 import numpy as np
 
 from . import _validate as v
+from .errors import InputError, InputTypeError
 from .material import color4
 
 SPACES = ("world", "camera")
@@ -19,14 +20,14 @@ SPACES = ("world", "camera")
 def _vector3(value, name, nonzero=False):
     arr = v.float_point(value, name, dims=3)
     if nonzero and not np.any(arr):
-        raise ValueError(f"{name} must not be the zero vector")
+        raise InputError(f"{name} must not be the zero vector")
     return arr
 
 
 def _attenuation(value):
     arr = v.float_point(value, "attenuation", dims=3)
     if arr.min() < 0 or not arr.any():
-        raise ValueError(f"attenuation (kc, kl, kq) must be >= 0 and not all zero, got {value!r}")
+        raise InputError(f"attenuation (kc, kl, kq) must be >= 0 and not all zero, got {value!r}")
     return arr
 
 
@@ -68,9 +69,9 @@ class SpotLight(PointLight):
         self.direction = _vector3(direction, "direction", nonzero=True)
         if isinstance(cutoff, bool) or not np.isscalar(cutoff) or not (
                 0.0 <= cutoff <= 90.0 or cutoff == 180.0):
-            raise ValueError(f"cutoff must be in 0..90 degrees or 180, got {cutoff!r}")
+            raise InputError(f"cutoff must be in 0..90 degrees or 180, got {cutoff!r}")
         if isinstance(exponent, bool) or not np.isscalar(exponent) or not 0.0 <= exponent <= 128.0:
-            raise ValueError(f"exponent must be in 0..128, got {exponent!r}")
+            raise InputError(f"exponent must be in 0..128, got {exponent!r}")
         self.cutoff = float(cutoff)
         self.exponent = float(exponent)
 
@@ -86,8 +87,8 @@ def pack_lights(lights, view):
     rot = view[:3, :3]
     for i, light in enumerate(lights):
         if not isinstance(light, LIGHT_TYPES):
-            raise TypeError(f"lights[{i}] must be an AmbientLight, DirectionalLight, PointLight "
-                            f"or SpotLight, got {type(light).__name__}")
+            raise InputTypeError(f"lights[{i}] must be an AmbientLight, DirectionalLight, "
+                                 f"PointLight or SpotLight, got {type(light).__name__}")
         if isinstance(light, AmbientLight):
             ambient += light.color
             continue

@@ -9,6 +9,7 @@ import numbers
 import numpy as np
 
 from . import _validate as v
+from .errors import InputError, InputTypeError
 from .kernels.shade import REFLECTANCE_MODELS
 
 
@@ -20,11 +21,11 @@ def color4(value, name, alpha=1.0):
     elif arr.size == 3:
         arr = np.append(arr, alpha)
     elif arr.size != 4:
-        raise ValueError(f"{name} must be a grey value, RGB or RGBA, got {arr.size} values")
+        raise InputError(f"{name} must be a grey value, RGB or RGBA, got {arr.size} values")
     if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite, got {value!r}")
+        raise InputError(f"{name} must be finite, got {value!r}")
     if arr.min() < 0:
-        raise ValueError(f"{name} must not be negative, got {value!r}")
+        raise InputError(f"{name} must not be negative, got {value!r}")
     return arr
 
 
@@ -50,19 +51,20 @@ class Material:
                  roughness=0.5):
         self.diffuse = color4(diffuse, "diffuse")
         if not 0.0 <= self.diffuse[3] <= 1.0:
-            raise ValueError(f"diffuse alpha must lie in 0..1, got {self.diffuse[3]}")
+            raise InputError(f"diffuse alpha must lie in 0..1, got {self.diffuse[3]}")
         self.ambient = None if ambient is None else color4(ambient, "ambient")
         self.specular = color4(specular, "specular")
         self.emission = color4(emission, "emission")
-        if isinstance(shininess, bool) or not np.isscalar(shininess) or not np.isfinite(shininess) \
-                or shininess < 0:
-            raise ValueError(f"shininess must be a finite number >= 0, got {shininess!r}")
+        if isinstance(shininess, (bool, np.bool_)) or not isinstance(shininess, numbers.Real):
+            raise InputTypeError(f"shininess must be a number, got {shininess!r}")
+        if not np.isfinite(shininess) or shininess < 0:
+            raise InputError(f"shininess must be a finite number >= 0, got {shininess!r}")
         self.shininess = float(shininess)
         self.model = v.choice(model, "model", REFLECTANCE_MODELS)
         if isinstance(roughness, (bool, np.bool_)) or not isinstance(roughness, numbers.Real):
-            raise TypeError(f"roughness must be a number, got {roughness!r}")
+            raise InputTypeError(f"roughness must be a number, got {roughness!r}")
         if not 0.0 <= roughness <= 1.0:                  # NaN fails too
-            raise ValueError(f"roughness must lie in 0..1, got {roughness!r}")
+            raise InputError(f"roughness must lie in 0..1, got {roughness!r}")
         self.roughness = float(roughness)
 
     def packed(self):

@@ -9,6 +9,7 @@ meshes of many millions of triangles cost only array passes.
 import numpy as np
 
 from . import _validate as v
+from .errors import InputError, InputTypeError
 from .kernels import normals as _normals
 
 # Faces are stored as int32 unless the vertex count needs wider indices.
@@ -98,7 +99,7 @@ class Mesh:
         """``(lo, hi)``: the per-axis minimum and maximum of all vertices (used or not) as
         (3,) float64 arrays. Raises ValueError for a mesh without vertices."""
         if self.n_vertices == 0:
-            raise ValueError("bounds of an empty mesh (0 vertices) are undefined")
+            raise InputError("bounds of an empty mesh (0 vertices) are undefined")
         return (self._vertices.min(axis=0).astype(np.float64),
                 self._vertices.max(axis=0).astype(np.float64))
 
@@ -158,9 +159,10 @@ class Mesh:
         meshes = list(meshes)
         for i, mesh in enumerate(meshes):
             if not isinstance(mesh, Mesh):
-                raise TypeError(f"meshes[{i}] must be a rasterjit.Mesh, got {type(mesh).__name__}")
+                raise InputTypeError(f"meshes[{i}] must be a rasterjit.Mesh, "
+                                     f"got {type(mesh).__name__}")
         if not meshes:
-            raise ValueError("meshes must hold at least one Mesh")
+            raise InputError("meshes must hold at least one Mesh")
         offsets = np.cumsum([0] + [m.n_vertices for m in meshes[:-1]])
         faces = np.concatenate([m.faces.astype(np.int64) + off for m, off in zip(meshes, offsets)])
 
@@ -227,25 +229,26 @@ def _as_rows(values, name, widths):
         arr = arr.reshape(0, widths[0])
     if arr.ndim != 2 or arr.shape[1] not in widths:
         shape = " or ".join(f"(N, {w})" for w in widths)
-        raise ValueError(f"{name} must have shape {shape}, got {arr.shape}")
+        raise InputError(f"{name} must have shape {shape}, got {arr.shape}")
     return arr
 
 
 def _check_rows(arr, name, n_rows):
     if n_rows is not None and arr.shape[0] != n_rows:
-        raise ValueError(f"{name} must have one row per vertex ({n_rows}), got {arr.shape[0]}")
+        raise InputError(f"{name} must have one row per vertex ({n_rows}), got {arr.shape[0]}")
 
 
 def _float_rows(values, name, widths, n_rows=None):
     """A C-contiguous float32 copy of a finite (N, width) array (N = n_rows if given)."""
     arr = _as_rows(values, name, widths)
     _check_rows(arr, name, n_rows)
+    v.check_memory(arr.size * 4, f"{name} of {arr.shape[0]} rows as float32")
     with np.errstate(over="ignore"):        # too large for float32: caught just below
         out = np.array(arr, dtype=np.float32, order="C", copy=True)
     finite = np.isfinite(out)
     if not finite.all():
         row, col = np.argwhere(~finite)[0]
-        raise ValueError(f"{name} must be finite (and fit float32); {name}[{row}, {col}] "
+        raise InputError(f"{name} must be finite (and fit float32); {name}[{row}, {col}] "
                          f"is {arr[row, col]}")
     return out
 
@@ -254,7 +257,7 @@ def _unit_colors(values, n_rows):
     """Per-vertex colours as a float32 (V, 3) or (V, 4) copy, finite and in 0..1."""
     out = _float_rows(values, "colors", (3, 4), n_rows)
     if out.size and (out.min() < 0.0 or out.max() > 1.0):
-        raise ValueError(f"colors must lie in 0..1, got values in [{out.min():g}, "
+        raise InputError(f"colors must lie in 0..1, got values in [{out.min():g}, "
                          f"{out.max():g}] (divide 8-bit colours by 255)")
     return out
 
@@ -266,23 +269,24 @@ def _face_indices(values, n_vertices):
     except (TypeError, ValueError):
         kind = "O"
     if kind == "b":
-        raise TypeError("faces must hold integer vertex indices, got dtype bool")
+        raise InputTypeError("faces must hold integer vertex indices, got dtype bool")
     arr = _as_rows(values, "faces", (3,))
+    dtype = np.int32 if n_vertices < INT32_VERTEX_LIMIT else np.int64
+    v.check_memory(arr.size * np.dtype(dtype).itemsize, f"faces of {arr.shape[0]} rows")
     if arr.dtype.kind == "f":
         if not np.isfinite(arr).all():
-            raise ValueError("faces must hold integer vertex indices, found NaN or inf")
+            raise InputError("faces must hold integer vertex indices, found NaN or inf")
         if not (arr == np.floor(arr)).all():
-            raise ValueError("faces must hold integer vertex indices, found fractional values")
+            raise InputError("faces must hold integer vertex indices, found fractional values")
     if arr.size:
         low, high = arr.min(), arr.max()
         if low < 0:
             row, col = np.argwhere(arr < 0)[0]
-            raise ValueError(f"faces must not hold negative indices; faces[{row}, {col}] is "
+            raise InputError(f"faces must not hold negative indices; faces[{row}, {col}] is "
                              f"{arr[row, col]}")
         if high >= n_vertices:
             row, col = np.argwhere(arr >= n_vertices)[0]
             valid = f"0..{n_vertices - 1}" if n_vertices else "nothing (no vertices)"
-            raise ValueError(f"faces index vertices {valid}, V = {n_vertices}; "
+            raise InputError(f"faces index vertices {valid}, V = {n_vertices}; "
                              f"faces[{row}, {col}] is {arr[row, col]} (out of range)")
-    dtype = np.int32 if n_vertices < INT32_VERTEX_LIMIT else np.int64
     return np.array(arr, dtype=dtype, order="C", copy=True)

@@ -17,6 +17,7 @@ from numba import get_num_threads
 from . import _validate as v
 from . import transforms
 from ._jit import parallel_section
+from .errors import InputError, InputTypeError
 from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
@@ -135,14 +136,15 @@ class Pipeline:
         per vertex in Gouraud, by the face normal in flat shading) are lit with the normal
         flipped. Returns the number of fragments that passed the depth test."""
         if not isinstance(mesh, Mesh):
-            raise TypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
+            raise InputTypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
         material = Material() if material is None else material
         if not isinstance(material, Material):
-            raise TypeError(f"material must be a rasterjit.Material, got {type(material).__name__}")
+            raise InputTypeError(f"material must be a rasterjit.Material, "
+                                 f"got {type(material).__name__}")
         model = np.eye(4) if model is None else _invertible(model, "model")
         mode = MODE_CODES[v.choice(shading, "shading", SHADING_MODES)]
         if not isinstance(two_sided, (bool, np.bool_)):
-            raise TypeError(f"two_sided must be True or False, got {two_sided!r}")
+            raise InputTypeError(f"two_sided must be True or False, got {two_sided!r}")
         if mesh.n_faces == 0 or mesh.n_vertices == 0:
             return 0
         if mode in (GOURAUD, PHONG) and mesh.normals is None:
@@ -175,12 +177,12 @@ class Pipeline:
         if pts.ndim == 2 and pts.shape[1] == 6:
             pts = pts.reshape(-1, 2, 3)
         if pts.ndim != 3 or pts.shape[1:] != (2, 3):
-            raise ValueError(f"segments must have shape (N, 2, 3) or (N, 6), got {pts.shape}")
+            raise InputError(f"segments must have shape (N, 2, 3) or (N, 6), got {pts.shape}")
         pts = v.float_points(pts.reshape(-1, 3), "segments", dims=3)
         model = np.eye(4) if model is None else _invertible(model, "model")
         bias = float(depth_bias)
         if not np.isfinite(bias):
-            raise ValueError(f"depth_bias must be finite, got {depth_bias!r}")
+            raise InputError(f"depth_bias must be finite, got {depth_bias!r}")
         rgba = color4(color, "color").astype(np.float32)
         clip = np.ascontiguousarray(transforms.transform_points(
             self.projection @ self.view @ model, pts))
@@ -191,7 +193,7 @@ class Pipeline:
     def draw_wireframe(self, mesh, color=(0.0, 0.0, 0.0), model=None, depth_bias=1e-4):
         """Draw every edge of ``mesh`` once with :meth:`draw_lines` (a wireframe overlay)."""
         if not isinstance(mesh, Mesh):
-            raise TypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
+            raise InputTypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
         if mesh.n_faces == 0:
             return 0
         edges = _mesh_edges(mesh)
@@ -224,7 +226,7 @@ def _invertible(m, name):
     leaves no normals, depth or coverage to speak of)."""
     m = transforms.as_matrix(m, name)
     if np.linalg.cond(m) > 1e15:
-        raise ValueError(f"{name} is singular (not invertible): {m.tolist()}")
+        raise InputError(f"{name} is singular (not invertible): {m.tolist()}")
     return m
 
 
@@ -248,7 +250,7 @@ class _DrawState:
         self.mvp = np.ascontiguousarray(pipe.projection @ mv)
         self.mv = np.ascontiguousarray(mv)
         if not np.all(np.isfinite(self.mvp)):
-            raise ValueError("projection @ view @ model is not finite")
+            raise InputError("projection @ view @ model is not finite")
         self.nmat = (np.ascontiguousarray(transforms.normal_matrix(mv))
                      if mode in (GOURAUD, PHONG) else np.eye(3))
         self.material = material.packed()
@@ -266,6 +268,10 @@ class _DrawState:
         size = int(np.prod(shape)) * dtype.itemsize
         store = self.buffers.get(name)
         if store is None or store.size < size:
+            kept = sum(b.size for key, b in self.buffers.items() if key != name)
+            v.check_memory(kept + size + size // 4,
+                           f"drawing {self.mesh.n_vertices} vertices and {self.mesh.n_faces} "
+                           f"triangles into {self.width}x{self.height} (work buffers)")
             store = np.empty(size + size // 4, np.uint8)
             self.buffers[name] = store
         return store[:size].view(dtype).reshape(shape)

@@ -18,9 +18,14 @@ diagonal (in uv).
 import numpy as np
 
 from . import _validate as v
+from .errors import InputError, InputTypeError
 from .mesh import INT32_VERTEX_LIMIT, Mesh
 
 TWO_PI = 2.0 * np.pi
+# Bytes a shape takes per vertex and per triangle while it is built (float32 positions,
+# normals and uvs plus float64 working copies; int32 faces plus a cast copy): checked against
+# the memory budget before anything is allocated.
+VERTEX_BYTES, FACE_BYTES = 80, 24
 
 
 # --- building blocks ---------------------------------------------------------------------
@@ -82,6 +87,12 @@ def _center(center):
     return v.float_point(center, "center", dims=3)
 
 
+def _check_size(name, n_vertices, n_faces):
+    """ResourceLimitError when building ``n_vertices`` and ``n_faces`` would not fit."""
+    v.check_memory(n_vertices * VERTEX_BYTES + n_faces * FACE_BYTES,
+                   f"shapes.{name} with {n_vertices} vertices and {n_faces} triangles")
+
+
 # --- shapes ------------------------------------------------------------------------------
 def sphere(radius=1.0, segments=64, rings=32, center=(0, 0, 0)):
     """A UV sphere: ``segments`` (>= 3) slices around the y axis, ``rings`` (>= 2) bands from
@@ -102,6 +113,8 @@ def sphere(radius=1.0, segments=64, rings=32, center=(0, 0, 0)):
     n_ring = (rings - 1) * (segments + 1)
     first, north = segments, segments + n_ring          # lowest inner ring, north pole
     n_vertices = north + segments
+    n_faces = 2 * segments * (rings - 1)
+    _check_size("sphere", n_vertices, n_faces)
     positions = np.empty((n_vertices, 3), dtype=np.float32)
     normals = np.empty((n_vertices, 3), dtype=np.float32)
     uvs = np.empty((n_vertices, 2), dtype=np.float32)
@@ -122,7 +135,6 @@ def sphere(radius=1.0, segments=64, rings=32, center=(0, 0, 0)):
         uvs[start:start + segments, 0] = (np.arange(segments) + 0.5) / segments
         uvs[start:start + segments, 1] = (y + 1.0) / 2.0
 
-    n_faces = 2 * segments * (rings - 1)
     faces = np.empty((n_faces, 3), dtype=_index_dtype(n_vertices))
     j = np.arange(segments)
     last = north - (segments + 1)                                 # highest inner ring
@@ -198,6 +210,7 @@ def plane(width=1.0, depth=1.0, nx=1, nz=1, center=(0, 0, 0)):
     depth = v.positive_number(depth, "depth")
     nx = v.integer(nx, "nx", minimum=1)
     nz = v.integer(nz, "nz", minimum=1)
+    _check_size("plane", (nx + 1) * (nz + 1), 2 * nx * nz)
     return _flat_grid(width, depth, nx, nz, _center(center),
                       ((1, 0, 0), (0, 0, -1)), (0, 1, 0))
 
@@ -211,6 +224,7 @@ def grid(width, height, nx, ny, center=(0, 0, 0)):
     height = v.positive_number(height, "height")
     nx = v.integer(nx, "nx", minimum=1)
     ny = v.integer(ny, "ny", minimum=1)
+    _check_size("grid", (nx + 1) * (ny + 1), 2 * nx * ny)
     return _flat_grid(width, height, nx, ny, _center(center),
                       ((1, 0, 0), (0, 1, 0)), (0, 0, 1))
 
@@ -227,11 +241,12 @@ def torus(major_radius=1.0, minor_radius=0.25, segments=64, rings=32, center=(0,
     major = v.positive_number(major_radius, "major_radius")
     minor = v.positive_number(minor_radius, "minor_radius")
     if minor >= major:
-        raise ValueError(f"minor_radius must be smaller than major_radius ({major!r}) for a "
+        raise InputError(f"minor_radius must be smaller than major_radius ({major!r}) for a "
                          f"ring torus, got {minor!r}")
     segments = v.integer(segments, "segments", minimum=3)
     rings = v.integer(rings, "rings", minimum=3)
     center = _center(center)
+    _check_size("torus", (segments + 1) * (rings + 1), 2 * segments * rings)
     sin_p, cos_p = _circle(segments)                  # around the axis (columns)
     sin_s, cos_s = _circle(rings)                     # around the tube (rows)
     normals = np.empty((rings + 1, segments + 1, 3), dtype=np.float64)
@@ -259,8 +274,9 @@ def cylinder(radius=1.0, height=2.0, segments=64, caps=True, center=(0, 0, 0)):
     height = v.positive_number(height, "height")
     segments = v.integer(segments, "segments", minimum=3)
     if not isinstance(caps, (bool, np.bool_)):
-        raise TypeError(f"caps must be True or False, got {type(caps).__name__} {caps!r}")
+        raise InputTypeError(f"caps must be True or False, got {type(caps).__name__} {caps!r}")
     center = _center(center)
+    _check_size("cylinder", 4 * (segments + 1), 4 * segments)
     sin_p, cos_p = _circle(segments)
     radial = np.stack([sin_p, np.zeros_like(sin_p), cos_p], axis=1)      # (s + 1, 3)
     half = 0.5 * height

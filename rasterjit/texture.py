@@ -14,9 +14,14 @@ import os
 import numpy as np
 
 from . import _validate as v
+from .errors import InputError, InputTypeError, ResourceLimitError
 from .kernels import texture as _k
 
 FILTERS = ("nearest", "bilinear", "trilinear")
+# Bytes per texel while a texture is built and kept: the float32 RGBA level 0, a float32
+# working copy and the packed flat copy; the mipmap chain adds a float64 working level
+# and a third more texels. Checked against the memory budget before converting.
+TEXEL_BYTES = {"nearest": 48, "bilinear": 48, "trilinear": 104}
 WRAPS = ("repeat", "clamp", "mirror")
 FILTER_CODES = {"nearest": _k.NEAREST, "bilinear": _k.BILINEAR, "trilinear": _k.TRILINEAR}
 WRAP_CODES = {"repeat": _k.REPEAT, "clamp": _k.CLAMP, "mirror": _k.MIRROR}
@@ -46,7 +51,7 @@ class Texture:
     def __init__(self, image, filter="bilinear", wrap="repeat"):
         self.filter = v.choice(filter, "filter", FILTERS)
         self.wrap = _wrap_pair(wrap)
-        rgba, self.channels = _load(image)
+        rgba, self.channels = _load(image, TEXEL_BYTES[self.filter])
         levels = mipmap_chain(rgba) if self.filter == "trilinear" else [rgba]
         self._flat, self._table = _pack(levels)
         self.height, self.width = rgba.shape[:2]
@@ -81,10 +86,10 @@ class Texture:
         if lod_arr.ndim == 0:
             lod_arr = np.full(uv.shape[0], float(lod_arr))
         elif lod_arr.shape != (uv.shape[0],):
-            raise ValueError(f"lod must be a number or {uv.shape[0]} values, "
+            raise InputError(f"lod must be a number or {uv.shape[0]} values, "
                              f"got shape {lod_arr.shape}")
         if np.isnan(lod_arr).any():
-            raise ValueError("lod must not be NaN")
+            raise InputError("lod must not be NaN")
         out = np.zeros((uv.shape[0], 4), np.float32)
         _k.sample_many(*self.packed(), uv, np.ascontiguousarray(lod_arr), out)
         return out
@@ -102,33 +107,43 @@ def _wrap_pair(wrap):
     if isinstance(wrap, (tuple, list)) and len(wrap) == 2:
         return (v.choice(wrap[0], "wrap_u (wrap[0])", WRAPS),
                 v.choice(wrap[1], "wrap_v (wrap[1])", WRAPS))
-    raise ValueError(f"wrap must be one of {', '.join(repr(w) for w in WRAPS)} or a "
+    raise InputError(f"wrap must be one of {', '.join(repr(w) for w in WRAPS)} or a "
                      f"(wrap_u, wrap_v) pair of them, got {wrap!r}"[:200])
 
 
-def _load(image):
-    """``image`` (array or path) as C-contiguous (H, W, 4) float32 RGBA and its channels."""
+def _load(image, texel_bytes):
+    """``image`` (array or path) as C-contiguous (H, W, 4) float32 RGBA and its channels,
+    refused before converting when ``texel_bytes`` per texel exceed the memory budget."""
     if isinstance(image, (str, os.PathLike)):
-        image = _read_file(os.fspath(image))
+        image = _read_file(os.fspath(image), texel_bytes)
     elif not isinstance(image, np.ndarray):
-        raise TypeError(f"image must be a numpy array or a path to an image file, "
-                        f"got {type(image).__name__}")
+        raise InputTypeError(f"image must be a numpy array or a path to an image file, "
+                             f"got {type(image).__name__}")
+    elif image.ndim in (2, 3):
+        _check_texels(image.shape[1], image.shape[0], texel_bytes)
     return _to_rgba(image)
 
 
-def _read_file(path):
-    """The pixels of the image file at ``path`` as a numpy array of an accepted dtype."""
+def _check_texels(width, height, texel_bytes):
+    v.check_memory(width * height * texel_bytes,
+                   f"a {width}x{height} texture ({texel_bytes} bytes per texel as built)")
+
+
+def _read_file(path, texel_bytes):
+    """The pixels of the image file at ``path`` as a numpy array of an accepted dtype; its
+    header's size is checked against the memory budget before the pixels are decoded."""
     from PIL import Image, UnidentifiedImageError
     if not os.path.isfile(path):
         raise FileNotFoundError(f"image: no such file {path!r}")
     try:
         with Image.open(path) as im:
+            _check_texels(im.width, im.height, texel_bytes)
             im.load()
             mode = im.mode
             if mode == "I":             # 32-bit integer grey: how 16-bit PNGs may open
                 arr = np.asarray(im)
                 if arr.size and (arr.min() < 0 or arr.max() > 65535):
-                    raise ValueError(f"image {path!r}: 32-bit integer pixels outside "
+                    raise InputError(f"image {path!r}: 32-bit integer pixels outside "
                                      f"0..65535 are not supported")
                 return arr.astype(np.uint16)
             if mode not in PIL_DIRECT:
@@ -137,8 +152,10 @@ def _read_file(path):
                     target = "RGBA" if "A" in im.getbands() else "RGB"
                 im = im.convert(target)
             return np.array(im)
+    except Image.DecompressionBombError as exc:      # Pillow's own pixel limit
+        raise ResourceLimitError(f"image {path!r}: {exc}") from None
     except (UnidentifiedImageError, OSError) as exc:
-        raise ValueError(f"image {path!r} could not be read as an image: {exc}") from None
+        raise InputError(f"image {path!r} could not be read as an image: {exc}") from None
 
 
 def _to_rgba(arr):
@@ -151,21 +168,21 @@ def _to_rgba(arr):
     elif kind == "f" and size in (4, 8):
         scale = None
     else:
-        raise TypeError(f"image must have dtype uint8, uint16, float32 or float64, got "
-                        f"{arr.dtype} (convert with image.astype(np.float32))")
+        raise InputTypeError(f"image must have dtype uint8, uint16, float32 or float64, got "
+                             f"{arr.dtype} (convert with image.astype(np.float32))")
     if arr.ndim not in (2, 3):
-        raise ValueError(f"image must have shape (H, W) or (H, W, C), got {arr.shape}")
+        raise InputError(f"image must have shape (H, W) or (H, W, C), got {arr.shape}")
     channels = 1 if arr.ndim == 2 else arr.shape[2]
     if not 1 <= channels <= 4:
-        raise ValueError(f"image must have 1 to 4 channels, got {channels}")
+        raise InputError(f"image must have 1 to 4 channels, got {channels}")
     if arr.shape[0] == 0 or arr.shape[1] == 0:
-        raise ValueError(f"image must not be empty, got shape {arr.shape}")
+        raise InputError(f"image must not be empty, got shape {arr.shape}")
     with np.errstate(over="ignore"):       # float64 beyond float32's range -> inf, refused
         values = arr.reshape(arr.shape[0], arr.shape[1], channels).astype(np.float32)
     if scale is None:
         if not np.all(np.isfinite(values)):
             bad = tuple(int(i) for i in np.argwhere(~np.isfinite(values))[0])
-            raise ValueError(f"image values must be finite (and within float32 range); "
+            raise InputError(f"image values must be finite (and within float32 range); "
                              f"image{list(bad[:arr.ndim])} is {arr[bad[:arr.ndim]]}")
     else:
         values /= np.float32(scale)

@@ -20,6 +20,7 @@ import numbers
 import numpy as np
 
 from . import _validate as v
+from .errors import InputError, InputTypeError
 
 # look_at refuses an up vector within this angle (radians, as sin) of the view direction:
 # nearer than that the side vector s = f x up loses most of its significant digits.
@@ -32,15 +33,15 @@ _SINGULAR_CONDITION = 1e15
 def _number(value, name):
     """A finite Python float (numpy scalars and 0-d arrays accepted, bools refused)."""
     if isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be a number, got {v._describe(value)}")
+        raise InputTypeError(f"{name} must be a number, got {v._describe(value)}")
     if isinstance(value, numbers.Real):
         result = float(value)
     elif isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in "iuf":
         result = float(value)
     else:
-        raise TypeError(f"{name} must be a number, got {v._describe(value)}")
+        raise InputTypeError(f"{name} must be a number, got {v._describe(value)}")
     if not math.isfinite(result):
-        raise ValueError(f"{name} must be finite, got {result}")
+        raise InputError(f"{name} must be finite, got {result}")
     return result
 
 
@@ -48,11 +49,11 @@ def _vec3(value, name):
     """A finite (3,) float64 array."""
     arr = v.numeric_array(value, name)
     if arr.shape != (3,):
-        raise ValueError(f"{name} must be 3 numbers, got shape {arr.shape}")
+        raise InputError(f"{name} must be 3 numbers, got shape {arr.shape}")
     arr = arr.astype(np.float64)
     if not np.all(np.isfinite(arr)):
         i = int(np.argmax(~np.isfinite(arr)))
-        raise ValueError(f"{name} must be finite; {name}[{i}] is {arr[i]}")
+        raise InputError(f"{name} must be finite; {name}[{i}] is {arr[i]}")
     return arr
 
 
@@ -61,12 +62,12 @@ def _three(x, y, z, names, func):
     if y is None and z is None:
         if np.ndim(x) == 0:
             _number(x, names[0])  # TypeError for a non-number, ValueError for inf/NaN
-            raise ValueError(f"{func}(x) with one argument needs a 3-vector x, "
+            raise InputError(f"{func}(x) with one argument needs a 3-vector x, "
                              f"got {v._describe(x)}; pass x, y, z")
         return _vec3(x, names[0])
     if y is None or z is None:
-        raise TypeError(f"{func} takes x, y and z together or one 3-vector, "
-                        f"got y={y!r}, z={z!r}")
+        raise InputTypeError(f"{func} takes x, y and z together or one 3-vector, "
+                             f"got y={y!r}, z={z!r}")
     return np.array([_number(x, names[0]), _number(y, names[1]), _number(z, names[2])])
 
 
@@ -74,14 +75,14 @@ def _unit(vec, name, what="non-zero"):
     """``vec / |vec|``, computed without underflow; ValueError for the zero vector."""
     big = np.max(np.abs(vec))
     if big == 0.0:
-        raise ValueError(f"{name} must be {what}, got {vec.tolist()}")
+        raise InputError(f"{name} must be {what}, got {vec.tolist()}")
     scaled = vec / big
     return scaled / math.sqrt(float(scaled @ scaled))
 
 
 def _finite_result(m, func):
     if not np.all(np.isfinite(m)):
-        raise ValueError(f"{func}: these arguments give a matrix with inf/NaN entries "
+        raise InputError(f"{func}: these arguments give a matrix with inf/NaN entries "
                          f"(overflow); choose less extreme values")
     return m
 
@@ -106,11 +107,11 @@ def as_matrix(m, name):
     """
     arr = v.numeric_array(m, name)
     if arr.shape != (4, 4):
-        raise ValueError(f"{name} must be a 4x4 matrix, got shape {arr.shape}")
+        raise InputError(f"{name} must be a 4x4 matrix, got shape {arr.shape}")
     arr = np.array(arr, dtype=np.float64, order="C", copy=True)
     if not np.all(np.isfinite(arr)):
         r, c = np.argwhere(~np.isfinite(arr))[0]
-        raise ValueError(f"{name} must be finite; {name}[{r}, {c}] is {arr[r, c]}")
+        raise InputError(f"{name} must be finite; {name}[{r}, {c}] is {arr[r, c]}")
     return arr
 
 
@@ -148,13 +149,13 @@ def normal_matrix(m):
     """
     arr = v.numeric_array(m, "m")
     if arr.shape not in ((3, 3), (4, 4)):
-        raise ValueError(f"m must be a 3x3 or 4x4 matrix, got shape {arr.shape}")
+        raise InputError(f"m must be a 3x3 or 4x4 matrix, got shape {arr.shape}")
     a = np.array(arr[:3, :3], dtype=np.float64)
     if not np.all(np.isfinite(a)):
-        raise ValueError("m must be finite; its upper-left 3x3 holds NaN or inf")
+        raise InputError("m must be finite; its upper-left 3x3 holds NaN or inf")
     cond = np.linalg.cond(a)
     if not np.isfinite(cond) or cond > _SINGULAR_CONDITION:
-        raise ValueError(f"m is singular (its upper-left 3x3 has condition number {cond:.3g}); "
+        raise InputError(f"m is singular (its upper-left 3x3 has condition number {cond:.3g}); "
                          f"a normal matrix needs an invertible transform")
     return np.ascontiguousarray(np.linalg.inv(a).T)
 
@@ -250,12 +251,12 @@ def look_at(eye, target, up):
     with np.errstate(over="ignore"):
         direction = target - eye
     if not np.all(np.isfinite(direction)):
-        raise ValueError(f"target - eye overflows (eye={eye.tolist()}, target={target.tolist()})")
+        raise InputError(f"target - eye overflows (eye={eye.tolist()}, target={target.tolist()})")
     f = _unit(direction, "target", what="different from eye")
     up_n = _unit(up, "up")
     s = np.cross(f, up_n)
     if math.sqrt(float(s @ s)) < _PARALLEL_TOLERANCE:
-        raise ValueError(f"up must not be parallel to the view direction target - eye "
+        raise InputError(f"up must not be parallel to the view direction target - eye "
                          f"(up={up.tolist()}, direction={f.tolist()})")
     s = _unit(s, "up")
     u = np.cross(s, f)
@@ -270,13 +271,13 @@ def _near_far(near, far, positive):
     far = _number(far, "far")
     if positive:
         if near <= 0.0:
-            raise ValueError(f"near must be > 0, got {near}")
+            raise InputError(f"near must be > 0, got {near}")
         if far <= near:
-            raise ValueError(f"far must be greater than near, got near={near}, far={far}")
+            raise InputError(f"far must be greater than near, got near={near}, far={far}")
     elif near == far:
-        raise ValueError(f"near and far must differ, both are {near}")
+        raise InputError(f"near and far must differ, both are {near}")
     if not math.isfinite(far - near):
-        raise ValueError(f"far - near overflows (near={near}, far={far})")
+        raise InputError(f"far - near overflows (near={near}, far={far})")
     return near, far
 
 
@@ -284,9 +285,9 @@ def _extent(low, high, low_name, high_name):
     low = _number(low, low_name)
     high = _number(high, high_name)
     if low == high:
-        raise ValueError(f"{low_name} and {high_name} must differ, both are {low}")
+        raise InputError(f"{low_name} and {high_name} must differ, both are {low}")
     if not math.isfinite(high - low):
-        raise ValueError(f"{high_name} - {low_name} overflows "
+        raise InputError(f"{high_name} - {low_name} overflows "
                          f"({low_name}={low}, {high_name}={high})")
     return low, high
 
@@ -307,10 +308,10 @@ def perspective(fov_y_degrees, aspect, near, far):
     """
     fov = _number(fov_y_degrees, "fov_y_degrees")
     if not 0.0 < fov < 180.0:
-        raise ValueError(f"fov_y_degrees must lie strictly between 0 and 180, got {fov}")
+        raise InputError(f"fov_y_degrees must lie strictly between 0 and 180, got {fov}")
     aspect = _number(aspect, "aspect")
     if aspect <= 0.0:
-        raise ValueError(f"aspect must be > 0, got {aspect}")
+        raise InputError(f"aspect must be > 0, got {aspect}")
     near, far = _near_far(near, far, positive=True)
     c, s = _cos_sin(fov / 2.0)
     f = c / s

@@ -7,6 +7,7 @@ counts and closedness. Uses only the public pipeline API; no pixel work of its o
 import numpy as np
 
 from . import transforms
+from .errors import InputTypeError
 from .lights import AmbientLight, DirectionalLight
 from .material import Material
 from .mesh import Mesh
@@ -60,7 +61,7 @@ def render_view(mesh, width=800, height=600, wireframe=None, azimuth=0.0, elevat
     """A Pipeline holding ``mesh`` framed, lit by :func:`default_lights` and Phong shaded,
     with an optional wireframe overlay colour."""
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
+        raise InputTypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
     pipe = Pipeline(width, height, background=background)
     if mesh.n_faces == 0:
         return pipe

@@ -1,7 +1,8 @@
-"""Files in and out: scene files (TOML) and images. Mesh files join here later."""
+"""Files in and out: mesh files, scene files (TOML) and images."""
+from ..errors import MeshFileError, MeshFormatError, SceneError
 from .images import save_image, to_uint8
-from .meshes import MeshFormatError, load_mesh, save_mesh
-from .scene import SceneError, load_scene, parse_scene, render_scene
+from .meshes import load_mesh, save_mesh
+from .scene import load_scene, parse_scene, render_scene
 
-__all__ = ["MeshFormatError", "load_mesh", "save_mesh", "SceneError", "load_scene",
-           "parse_scene", "render_scene", "save_image", "to_uint8"]
+__all__ = ["MeshFileError", "MeshFormatError", "load_mesh", "save_mesh", "SceneError",
+           "load_scene", "parse_scene", "render_scene", "save_image", "to_uint8"]

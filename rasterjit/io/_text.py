@@ -3,13 +3,51 @@
 Owns :class:`TextLines`: the whole file as one uint8 array, split into lines with NumPy
 (no Python loop over lines), keyword matching on each line's first word, gathering the
 content of selected lines into one buffer, counting whitespace-separated tokens per line and
-converting the numbers with ``np.fromstring``. Python loops run only on the error path (to
-name the offending line). Does not know any format's grammar.
+converting the numbers with ``np.fromstring``; and :func:`text_bytes`, the encoding check
+every text format runs first (empty files, UTF-8 byte-order marks, UTF-16/32 text, binary
+data). Python loops run only on the error path (to name the offending line). Does not know
+any format's grammar.
 """
 import numpy as np
 
+from ..errors import MeshFileError
+
 SPACE, NEWLINE, HASH = 32, 10, 35
-_WS_TABLE = bytes.maketrans(b"\t\v\f\r", b"    ")
+_WS_TABLE = bytes.maketrans(b"\t\v\f", b"   ")
+UTF8_BOM = b"\xef\xbb\xbf"
+_PRINTABLE = bytes(range(32, 127)) + b"\t\n\r"
+_WIDE_BOMS = (b"\xff\xfe", b"\xfe\xff")
+
+
+def text_bytes(path, data, what, binary_ok=False):
+    """``data`` checked as the bytes of a text file (ASCII or UTF-8) of format ``what``,
+    without a UTF-8 byte-order mark. MeshFileError for an empty file, UTF-16/32 text and
+    (unless ``binary_ok``) binary data: NUL bytes in the first 4 KiB."""
+    if data.startswith(UTF8_BOM):
+        data = data[len(UTF8_BOM):]
+    if not data[:4096].strip() and not data.strip():
+        raise MeshFileError(f"{path}: empty file (no {what} data)", path=path)
+    head = data[:4096]
+    if b"\0" in head:
+        if head.startswith(_WIDE_BOMS) or _wide_text(head[:512]):
+            raise MeshFileError(f"{path}: the file is UTF-16 or UTF-32 text; {what} files are "
+                                f"read as ASCII/UTF-8 (re-save it as UTF-8)", path=path)
+        if binary_ok:
+            return data
+        raise MeshFileError(f"{path}: not an {what} text file (contains NUL bytes: binary "
+                            f"data?)", path=path)
+    return data
+
+
+def _wide_text(head):
+    """True when ``head`` looks like ASCII text in UTF-16/32: nearly every byte of one parity
+    is NUL, while the other parity holds mostly printable ASCII."""
+    halves = sorted((head[k::2] for k in (0, 1)), key=lambda half: half.count(0))
+    text, zeros = halves
+    if not text or zeros.count(0) < 0.9 * len(zeros):
+        return False
+    printable = len(text) - len(text.translate(None, _PRINTABLE))
+    return printable >= 0.4 * len(text)          # UTF-32 puts NULs in half of these too
 
 
 class TextLines:
@@ -20,7 +58,8 @@ class TextLines:
     """
 
     def __init__(self, data, comments=True):
-        data = data.replace(b"\r\n", b"\n").translate(_WS_TABLE).replace(b"\\\n", b"  ")
+        data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n").translate(_WS_TABLE)
+        data = data.replace(b"\\\n", b"  ")
         if not data.endswith(b"\n"):
             data += b"\n"
         buf = np.frombuffer(data + b"\n\n\n\n", dtype=np.uint8).copy()
@@ -112,9 +151,12 @@ def token_starts(sub):
 def numbers(sub, dtype=np.float64):
     """All whitespace-separated numbers in ``sub``, or None if some token is not a number."""
     try:
-        return np.fromstring(sub.tobytes(), dtype=dtype, sep=" ")
+        values = np.fromstring(sub.tobytes(), dtype=dtype, sep=" ")
     except ValueError:
         return None
+    if values.size == 1 and not (sub > SPACE).any():   # fromstring reads blanks as -1 or 0
+        return values[:0]
+    return values
 
 
 def first_bad_line(lines, text, parse):
@@ -126,3 +168,8 @@ def first_bad_line(lines, text, parse):
         except ValueError:
             return k
     return None
+
+
+def at_line(number):
+    """``", line N"`` for a message, or "" when the line is unknown (None)."""
+    return "" if number is None else f", line {number}"

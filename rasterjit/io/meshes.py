@@ -1,8 +1,8 @@
-"""Mesh files in and out: format dispatch, the error type and the checks every reader shares.
+"""Mesh files in and out: format dispatch and the checks every reader shares.
 
-Owns :func:`load_mesh`, :func:`save_mesh` and :class:`MeshFormatError`, plus the helpers the
-format modules use to read a file safely, fan-triangulate polygons and turn parsed arrays into a
-checked :class:`~rasterjit.mesh.Mesh`. The formats themselves live in ``obj.py``, ``ply.py``,
+Owns :func:`load_mesh` and :func:`save_mesh`, plus the helpers the format modules use to
+read a file safely, fan-triangulate polygons and turn parsed arrays into a checked
+:class:`~rasterjit.mesh.Mesh`. The formats themselves live in ``obj.py``, ``ply.py``,
 ``stl.py`` and ``off.py``; each exposes ``read(path, data) -> (Mesh, info)`` and (OBJ, PLY)
 ``write(path, mesh, ascii)``. Nothing here loops over vertices or faces in Python.
 
@@ -12,15 +12,11 @@ import os
 
 import numpy as np
 
+from ..errors import InputError, InputTypeError, MeshFileError
 from ..mesh import Mesh
 
 FORMATS = ("obj", "ply", "stl", "off")
 WRITABLE = ("obj", "ply")
-
-
-class MeshFormatError(ValueError):
-    """A mesh file is truncated, malformed or inconsistent (the message names the file and,
-    where possible, the line, element or record)."""
 
 
 def load_mesh(path, format=None, return_materials=False):
@@ -43,9 +39,11 @@ def load_mesh(path, format=None, return_materials=False):
       that pair one position with different ``vt``/``vn`` become separate mesh vertices, so for
       OBJ the mesh may have more vertices than the file has ``v`` lines.
 
-    Raises FileNotFoundError (naming the path), ValueError for an unknown format, and
-    :class:`MeshFormatError` (a ValueError) for truncated, malformed or inconsistent files,
-    out-of-range indices, non-finite values or header counts the file cannot hold.
+    Raises FileNotFoundError (naming the path), :class:`~rasterjit.errors.InputError` (a
+    ValueError) for an unknown format, and :class:`~rasterjit.errors.MeshFileError` (an
+    InputError) for truncated, malformed or inconsistent files, out-of-range indices,
+    non-finite values or header counts the file cannot hold; its message names the file and,
+    for text formats, the line (also in its ``path`` and ``line`` attributes).
     """
     fmt = _format_of(path, format)
     data = _read(path)
@@ -70,10 +68,10 @@ def save_mesh(path, mesh, format=None, ascii=False):
     9 significant digits so float32 values read back exactly. ``ascii`` is ignored for OBJ.
     """
     if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh must be a rasterjit Mesh, got {type(mesh).__name__}")
+        raise InputTypeError(f"mesh must be a rasterjit Mesh, got {type(mesh).__name__}")
     fmt = _format_of(path, format)
     if fmt not in WRITABLE:
-        raise ValueError(f"cannot write format {fmt!r}; writable formats: {', '.join(WRITABLE)}")
+        raise InputError(f"cannot write format {fmt!r}; writable formats: {', '.join(WRITABLE)}")
     _module(fmt).write(os.fspath(path), mesh, bool(ascii))
 
 
@@ -81,13 +79,13 @@ def save_mesh(path, mesh, format=None, ascii=False):
 def _format_of(path, format):
     if format is not None:
         if not isinstance(format, str) or format.lower().lstrip(".") not in FORMATS:
-            raise ValueError(f"format must be one of {', '.join(FORMATS)} or None, got {format!r}")
+            raise InputError(f"format must be one of {', '.join(FORMATS)} or None, got {format!r}")
         return format.lower().lstrip(".")
     if not isinstance(path, (str, bytes, os.PathLike)):
-        raise TypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
+        raise InputTypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
     ext = os.path.splitext(os.fsdecode(path))[1].lower().lstrip(".")
     if ext not in FORMATS:
-        raise ValueError(f"cannot tell the mesh format of {os.fsdecode(path)!r} from its "
+        raise InputError(f"cannot tell the mesh format of {os.fsdecode(path)!r} from its "
                          f"extension {ext!r}; pass format= one of {', '.join(FORMATS)}")
     return ext
 
@@ -123,14 +121,20 @@ def fan_triangles(counts):
 
 
 def check_index_range(path, faces, n_vertices, what="face"):
-    """Raise MeshFormatError if any index in faces (rows = records) is outside 0..V-1."""
+    """Raise MeshFileError if any index in faces (rows = records) is outside 0..V-1."""
     if faces.size == 0:
         return
     if faces.min() < 0 or faces.max() >= n_vertices:
         bad = np.flatnonzero(((faces < 0) | (faces >= n_vertices)).reshape(faces.shape[0], -1)
                              .any(axis=1))[0]
-        raise MeshFormatError(f"{path}: {what} {bad} indexes a vertex outside 0..{n_vertices - 1}"
-                              f" (values {faces[bad].tolist()})")
+        raise MeshFileError(f"{path}: {what} {bad} indexes a vertex outside "
+                            f"{vertex_range(n_vertices)} (values {faces[bad].tolist()})",
+                            path=path)
+
+
+def vertex_range(n_vertices):
+    """The valid vertex indices for a message: "0..V-1", or a note that there are none."""
+    return f"0..{n_vertices - 1}" if n_vertices else "0..-1 (the file has no vertices)"
 
 
 def _finite_rows(path, arr, name, width):
@@ -139,14 +143,15 @@ def _finite_rows(path, arr, name, width):
     ok = np.isfinite(out)
     if not ok.all():
         row = int(np.argwhere(~ok)[0][0])
-        raise MeshFormatError(f"{path}: {name} of vertex {row} is not finite (or does not fit "
-                              f"float32): {np.asarray(arr).reshape(-1, width)[row].tolist()}")
+        raise MeshFileError(f"{path}: {name} of vertex {row} is not finite (or does not fit "
+                            f"float32): {np.asarray(arr).reshape(-1, width)[row].tolist()}",
+                            path=path)
     return out
 
 
 def build_mesh(path, vertices, faces, normals=None, uvs=None, colors=None):
     """A Mesh from parsed arrays: finiteness, index range and colour range are checked here
-    (with MeshFormatError naming the file); colours are clipped to 0..1."""
+    (with MeshFileError naming the file); colours are clipped to 0..1."""
     verts = _finite_rows(path, vertices, "position", 3)
     faces = np.asarray(faces).reshape(-1, 3)
     check_index_range(path, faces, verts.shape[0])

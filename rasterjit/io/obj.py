@@ -12,18 +12,16 @@ the whole file (see ``_text.py``), never line by line in Python.
 import numpy as np
 
 from . import _text
-from .meshes import MeshFormatError, build_mesh, fan_triangles
+from .meshes import MeshFileError, build_mesh, fan_triangles
 
 MISSING = np.iinfo(np.int64).min
 
 
 def read(path, data):
-    if b"\0" in data[:4096]:
-        raise MeshFormatError(f"{path}: not an OBJ text file (contains NUL bytes)")
-    text = _text.TextLines(data)
+    text = _text.TextLines(_text.text_bytes(path, data, "OBJ"))
     v_lines = np.flatnonzero(text.keyword(b"v"))
     if v_lines.size == 0:
-        raise MeshFormatError(f"{path}: no vertex ('v') lines found; not an OBJ file?")
+        raise MeshFileError(f"{path}: no vertex ('v') lines found; not an OBJ file?", path=path)
     positions, colors = _vertices(path, text, v_lines)
     uv_lines = np.flatnonzero(text.keyword(b"vt"))
     vn_lines = np.flatnonzero(text.keyword(b"vn"))
@@ -48,14 +46,16 @@ def _parse_lines(path, text, lines, word, widths):
     bad = np.flatnonzero(~np.isin(counts, widths))
     if bad.size:
         i = lines[bad[0]]
-        raise MeshFormatError(f"{path}, line {i + 1}: '{word.decode()}' needs "
-                              f"{' or '.join(map(str, widths))} numbers, got "
-                              f"{text.line_text(i)!r}")
+        raise MeshFileError(f"{path}, line {i + 1}: '{word.decode()}' needs "
+                            f"{' or '.join(map(str, widths))} numbers, got "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     if values is None or values.size != counts.sum():
         k = _text.first_bad_line(lines, text, float)
-        where = f", line {lines[k] + 1}" if k is not None else ""
-        raise MeshFormatError(f"{path}{where}: malformed number in a '{word.decode()}' line"
-                              + (f": {text.line_text(lines[k])!r}" if k is not None else ""))
+        no = None if k is None else int(lines[k]) + 1
+        raise MeshFileError(f"{path}{_text.at_line(no)}: malformed number in a "
+                            f"'{word.decode()}' line"
+                            + (f": {text.line_text(lines[k])!r}" if k is not None else ""),
+                            path=path, line=no)
     return values, counts
 
 
@@ -98,11 +98,12 @@ def _corners(path, text, f_lines, defined):
     short = np.flatnonzero(counts < 3)
     if short.size:
         i = f_lines[short[0]]
-        raise MeshFormatError(f"{path}, line {i + 1}: a face needs at least 3 corners, got "
-                              f"{text.line_text(i)!r}")
+        raise MeshFileError(f"{path}, line {i + 1}: a face needs at least 3 corners, got "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     start_at = np.flatnonzero(starts)
     n_tok = int(counts.sum())
     slash = sub == ord("/")
+    _check_corner_bytes(path, text, f_lines, sub, slash)
     slash_at = np.flatnonzero(slash)
     n_slash = np.bincount(np.searchsorted(start_at, slash_at, "right") - 1, minlength=n_tok)
     double = slash_at[:-1][np.diff(slash_at) == 1]
@@ -131,11 +132,37 @@ def _corners(path, text, f_lines, defined):
         if wrong.any():
             t = np.flatnonzero(wrong)[0]
             i = f_lines[face_of[t]]
-            raise MeshFormatError(f"{path}, line {i + 1}: {names[k]} index {idx[t]} is out of "
-                                  f"range (file has {lines.size} '{names[k]}' lines, "
-                                  f"{before[t]} before this face): {text.line_text(i)!r}")
+            raise MeshFileError(f"{path}, line {i + 1}: {names[k]} index {idx[t]} is out of "
+                                f"range (file has {lines.size} '{names[k]}' lines, "
+                                f"{before[t]} before this face): {text.line_text(i)!r}",
+                                path=path, line=i + 1)
         out[present, k] = resolved[present]
     return out, counts
+
+
+def _check_corner_bytes(path, text, f_lines, sub, slash):
+    """Refuse face corners that are not (optionally signed) decimal integers of at most 18
+    digits between slashes: ``np.fromstring`` would read a lone sign as 0 or join it to the
+    next number, and clamp longer numbers to the int64 limit."""
+    digit = (sub >= ord("0")) & (sub <= ord("9"))
+    sign = (sub == ord("-")) | (sub == ord("+"))
+    sep = slash | (sub == _text.SPACE) | (sub == _text.NEWLINE)
+    bad = ~(digit | sign | sep)
+    bad[:-1] |= sign[:-1] & ~digit[1:]                  # a sign must precede a digit
+    bad[-1] |= sign[-1]
+    bad[1:] |= sign[1:] & ~sep[:-1]                     # ... and follow a separator
+    sep_at = np.flatnonzero(sep)
+    long_run = np.flatnonzero(np.diff(sep_at) > 19)     # a part of 19+ characters
+    first = np.flatnonzero(bad)
+    if not first.size and not long_run.size:
+        return
+    at = min(first[0] if first.size else sub.size, sep_at[long_run[0]] + 1 if long_run.size
+             else sub.size)
+    i = f_lines[np.searchsorted(np.flatnonzero(sub == _text.NEWLINE), at)]
+    problem = ("an index too large for any file" if long_run.size and at == sep_at[long_run[0]] + 1
+               else "malformed face corner (expected v, v/vt, v//vn or v/vt/vn integers)")
+    raise MeshFileError(f"{path}, line {i + 1}: {problem}: {text.line_text(i)!r}",
+                        path=path, line=i + 1)
 
 
 def _bad_face(path, text, f_lines, face_of, bad):
@@ -151,8 +178,9 @@ def _bad_face(path, text, f_lines, face_of, bad):
                     int(p)
         k = _text.first_bad_line(f_lines, text, parse)
         i = f_lines[k] if k is not None else f_lines[0]
-    raise MeshFormatError(f"{path}, line {i + 1}: malformed face corner (expected v, v/vt, "
-                          f"v//vn or v/vt/vn integers): {text.line_text(i)!r}")
+    raise MeshFileError(f"{path}, line {i + 1}: malformed face corner (expected v, v/vt, "
+                        f"v//vn or v/vt/vn integers): {text.line_text(i)!r}",
+                        path=path, line=i + 1)
 
 
 # --- vertex splitting --------------------------------------------------------------------

@@ -9,34 +9,37 @@ fan-triangulated. Parsing is vectorized over lines (see ``_text.py``).
 import numpy as np
 
 from . import _text
-from .meshes import MeshFormatError, build_mesh, fan_triangles
+from .meshes import MeshFileError, build_mesh, fan_triangles
 
 
 def read(path, data):
-    if b"\0" in data[:4096]:
-        raise MeshFormatError(f"{path}: not an OFF text file (contains NUL bytes)")
-    text = _text.TextLines(data)
+    end = data.find(b"\n", 0, 256)
+    if b"BINARY" in data[:end if end >= 0 else 256].upper().split()[:2]:
+        raise MeshFileError(f"{path}: binary OFF is not supported (only the text form)",
+                            path=path, line=1)
+    text = _text.TextLines(_text.text_bytes(path, data, "OFF"))
     lines = np.flatnonzero(text.nonblank())
     if lines.size == 0:
-        raise MeshFormatError(f"{path}: empty file, not OFF")
+        raise MeshFileError(f"{path}: no OFF header (only comments)", path=path)
     words = text.line_text(lines[0]).split()
     kind = words[0].upper()
     if not kind.endswith("OFF") or set(kind[:-3]) - set("STCN") or kind[:-3].startswith("4"):
-        raise MeshFormatError(f"{path}, line {lines[0] + 1}: expected an OFF header keyword, "
-                              f"got {words[0]!r}")
+        raise MeshFileError(f"{path}, line {lines[0] + 1}: expected an OFF header keyword, "
+                            f"got {words[0]!r}", path=path, line=lines[0] + 1)
     counts_words, body = words[1:], lines[1:]
     if not counts_words:
         if body.size == 0:
-            raise MeshFormatError(f"{path}: OFF header has no vertex/face counts")
+            raise MeshFileError(f"{path}: OFF header has no vertex/face counts", path=path)
         counts_words, body = text.line_text(body[0]).split(), body[1:]
     try:
         n_v, n_f = int(counts_words[0]), int(counts_words[1])
     except (ValueError, IndexError):
-        raise MeshFormatError(f"{path}: bad OFF counts line {' '.join(counts_words)!r} "
-                              f"(expected 'V F E')") from None
+        raise MeshFileError(f"{path}: bad OFF counts line {' '.join(counts_words)!r} "
+                            f"(expected 'V F E')", path=path) from None
     if n_v < 0 or n_f < 0 or n_v + n_f > body.size:
-        raise MeshFormatError(f"{path}: OFF header claims {n_v} vertices and {n_f} faces but the "
-                              f"file has {body.size} data lines (truncated or wrong counts)")
+        raise MeshFileError(f"{path}: OFF header claims {n_v} vertices and {n_f} faces but the "
+                            f"file has {body.size} data lines (truncated or wrong counts)",
+                            path=path)
     return _mesh(path, text, kind, body[:n_v], body[n_v:n_v + n_f]), {}
 
 
@@ -47,8 +50,8 @@ def _numbers(path, text, lines, what):
     if values is None or values.size != counts.sum():
         k = _text.first_bad_line(lines, text, float)
         k = 0 if k is None else k
-        raise MeshFormatError(f"{path}, line {lines[k] + 1}: malformed {what} "
-                              f"{text.line_text(lines[k])!r}")
+        raise MeshFileError(f"{path}, line {lines[k] + 1}: malformed {what} "
+                            f"{text.line_text(lines[k])!r}", path=path, line=lines[k] + 1)
     return values, counts, np.cumsum(counts) - counts
 
 
@@ -58,8 +61,8 @@ def _mesh(path, text, kind, v_lines, f_lines):
     short = np.flatnonzero(counts < need)
     if short.size:
         i = v_lines[short[0]]
-        raise MeshFormatError(f"{path}, line {i + 1}: a {kind} vertex needs {need} numbers, "
-                              f"got {text.line_text(i)!r}")
+        raise MeshFileError(f"{path}, line {i + 1}: each {kind} vertex needs {need} numbers, "
+                            f"got {text.line_text(i)!r}", path=path, line=i + 1)
     col = offset[:, None]
     positions = values[col + np.arange(3)]
     at = 3
@@ -87,13 +90,16 @@ def _faces(path, text, f_lines):
     bad = np.flatnonzero((n < 3) | (n != np.floor(n)) | (n > counts - 1))
     if bad.size:
         i = f_lines[bad[0]]
-        raise MeshFormatError(f"{path}, line {i + 1}: a face is 'n i1 .. in' with n >= 3, got "
-                              f"{text.line_text(i)!r}")
+        raise MeshFileError(f"{path}, line {i + 1}: a face is 'n i1 .. in' with n >= 3, got "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     n = n.astype(np.int64)
     idx = np.repeat(offset + 1 - (np.cumsum(n) - n), n) + np.arange(int(n.sum()))
     flat = values[idx]
-    if flat.size and not (flat == np.floor(flat)).all():
-        raise MeshFormatError(f"{path}: face vertex indices must be integers")
+    fraction = np.flatnonzero(flat != np.floor(flat))
+    if fraction.size:
+        i = f_lines[np.searchsorted(np.cumsum(n), fraction[0], side="right")]
+        raise MeshFileError(f"{path}, line {i + 1}: face vertex indices must be integers, got "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     if (n == 3).all():
         return flat.reshape(-1, 3)
     tri, _ = fan_triangles(n)

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..kernels import plyrecords as _walk
 from . import _text
-from .meshes import MeshFormatError, build_mesh, fan_triangles
+from .meshes import MeshFileError, build_mesh, fan_triangles, vertex_range
 
 TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
          "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
@@ -31,8 +31,8 @@ FACE_LISTS = ("vertex_indices", "vertex_index")
 
 
 class _Element:
-    def __init__(self, name, count):
-        self.name, self.count = name, count
+    def __init__(self, name, count, line):
+        self.name, self.count, self.line = name, count, line    # line: in the header
         self.props = []          # (name, item code, count code or None)
 
     def has_lists(self):
@@ -42,10 +42,12 @@ class _Element:
 # --- header ------------------------------------------------------------------------------
 def _header(path, data):
     if not data.startswith(b"ply"):
-        raise MeshFormatError(f"{path}: not a PLY file (does not start with 'ply')")
+        _text.text_bytes(path, data, "PLY", binary_ok=True)     # words empty and UTF-16 files
+        raise MeshFileError(f"{path}: not a PLY file (does not start with 'ply')", path=path)
     end = data.find(b"end_header", 0, MAX_HEADER)
     if end < 0:
-        raise MeshFormatError(f"{path}: no 'end_header' within the first {MAX_HEADER} bytes")
+        raise MeshFileError(f"{path}: no 'end_header' within the first {MAX_HEADER} bytes",
+                            path=path)
     body = end + len(b"end_header")
     body += 2 if data[body:body + 2] == b"\r\n" else (1 if data[body:body + 1] in b"\r\n" else 0)
     lines = data[:end].decode("ascii", "replace").replace("\r", "\n").split("\n")
@@ -57,32 +59,42 @@ def _header(path, data):
         where = f"{path}, header line {no}"
         if words[0] == "format":
             if len(words) < 2 or words[1] not in FORMATS:
-                raise MeshFormatError(f"{where}: unknown format {line.strip()!r}")
+                raise MeshFileError(f"{where}: unknown format {line.strip()!r}",
+                                    path=path, line=no)
             fmt = words[1]
         elif words[0] == "element":
             if len(words) != 3 or not words[2].isdigit():
-                raise MeshFormatError(f"{where}: expected 'element <name> <count>', got {line!r}")
-            elements.append(_Element(words[1], int(words[2])))
+                raise MeshFileError(f"{where}: expected 'element <name> <count>', got {line!r}",
+                                    path=path, line=no)
+            elements.append(_Element(words[1], int(words[2]), no))
         elif words[0] == "property":
             if not elements:
-                raise MeshFormatError(f"{where}: property before any element")
-            elements[-1].props.append(_property(where, words, line))
+                raise MeshFileError(f"{where}: property before any element", path=path, line=no)
+            elements[-1].props.append(_property(path, no, words, line))
         else:
-            raise MeshFormatError(f"{where}: unknown header keyword {words[0]!r}")
+            raise MeshFileError(f"{where}: unknown header keyword {words[0]!r}",
+                                path=path, line=no)
     if fmt is None:
-        raise MeshFormatError(f"{path}: PLY header has no 'format' line")
+        raise MeshFileError(f"{path}: PLY header has no 'format' line", path=path)
+    for el in elements:
+        if el.count and not el.props:
+            raise MeshFileError(f"{path}, header line {el.line}: element '{el.name}' claims "
+                                f"{el.count} records but has no properties", path=path,
+                                line=el.line)
     return fmt, elements, body
 
 
-def _property(where, words, line):
+def _property(path, no, words, line):
+    where = f"{path}, header line {no}"
     if len(words) == 5 and words[1] == "list":
         count, item = TYPES.get(words[2]), TYPES.get(words[3])
         if count is None or item is None or count[0] == "f":
-            raise MeshFormatError(f"{where}: bad list property types {line.strip()!r}")
+            raise MeshFileError(f"{where}: bad list property types {line.strip()!r}",
+                                path=path, line=no)
         return words[4], item, count
     if len(words) == 3 and words[1] in TYPES:
         return words[2], TYPES[words[1]], None
-    raise MeshFormatError(f"{where}: bad property line {line.strip()!r}")
+    raise MeshFileError(f"{where}: bad property line {line.strip()!r}", path=path, line=no)
 
 
 # --- body --------------------------------------------------------------------------------
@@ -103,9 +115,9 @@ def _binary_element(path, data, pos, el, endian):
     if not el.has_lists():
         dt = _scalar_dtype(el, endian)
         if el.count * dt.itemsize > remaining:
-            raise MeshFormatError(f"{path}: element '{el.name}' claims {el.count} records "
-                                  f"({el.count * dt.itemsize} bytes) but only {remaining} "
-                                  f"bytes remain (truncated file or wrong count)")
+            raise MeshFileError(f"{path}: element '{el.name}' claims {el.count} records "
+                                f"({el.count * dt.itemsize} bytes) but only {remaining} "
+                                f"bytes remain (truncated file or wrong count)", path=path)
         arr = np.frombuffer(data, dt, el.count, pos)
         return {n: arr[f"p{i}"] for i, (n, _, _) in enumerate(el.props)}, \
             pos + el.count * dt.itemsize
@@ -134,6 +146,8 @@ def _binary_fixed(data, pos, el, endian):
         if lengths[i] < 0:
             return None
         p += size_c + lengths[i] * size_i
+        if p > len(data):            # the first record alone overruns: let the walk say so
+            return None
     dt = _scalar_dtype(el, endian, lengths)
     if el.count * dt.itemsize > len(data) - pos:
         return None
@@ -159,8 +173,8 @@ def _binary_walk(path, data, pos, el, endian):
     buf = np.frombuffer(data, np.uint8)
     sizes = [np.dtype(item).itemsize for _, item, _ in el.props]
     if el.count * _min_record(el, sizes) > len(data) - pos:
-        raise MeshFormatError(f"{path}: element '{el.name}' claims {el.count} records, more "
-                              f"than the {len(data) - pos} remaining bytes can hold")
+        raise MeshFileError(f"{path}: element '{el.name}' claims {el.count} records, more "
+                            f"than the {len(data) - pos} remaining bytes can hold", path=path)
     n_props = len(el.props)
     count_size = np.array([0 if c is None else np.dtype(c).itemsize for _, _, c in el.props])
     signed = np.array([0 if c is None else int(c[0] == "i") for _, _, c in el.props])
@@ -188,19 +202,20 @@ def _binary_walk(path, data, pos, el, endian):
 
 def _walk_error(path, el, end):
     if end == _walk.TRUNCATED:
-        raise MeshFormatError(f"{path}: element '{el.name}' is truncated (the file ends "
-                              f"inside its {el.count} records)")
+        raise MeshFileError(f"{path}: element '{el.name}' is truncated (the file ends "
+                            f"inside its {el.count} records)", path=path)
     if end == _walk.BAD_COUNT:
-        raise MeshFormatError(f"{path}: element '{el.name}' has a negative or non-integer "
-                              f"list count")
+        raise MeshFileError(f"{path}: element '{el.name}' has a list count that is negative, "
+                            f"fractional or larger than any file", path=path)
 
 
 def _ascii_element(path, tokens, pos, el):
     remaining = tokens.size - pos
     n_props = len(el.props)
     if el.count * n_props > remaining:
-        raise MeshFormatError(f"{path}: element '{el.name}' claims {el.count} records but "
-                              f"only {remaining} numbers remain (truncated or wrong count)")
+        raise MeshFileError(f"{path}: element '{el.name}' claims {el.count} records but "
+                            f"only {remaining} numbers remain (truncated or wrong count)",
+                            path=path)
     if not el.has_lists():
         arr = tokens[pos:pos + el.count * n_props].reshape(el.count, n_props)
         return {n: arr[:, i] for i, (n, _, _) in enumerate(el.props)}, pos + arr.size
@@ -228,7 +243,8 @@ def _body(path, data, fmt, elements, pos):
         sub[(sub == 9) | (sub == 13)] = _text.SPACE
         tokens = _text.numbers(sub)
         if tokens is None:
-            raise MeshFormatError(f"{path}: ASCII PLY body holds something that is not a number")
+            raise MeshFileError(f"{path}: ASCII PLY body holds something that is not a number",
+                                path=path)
         tpos = 0
         for el in elements:
             values[el.name], tpos = _ascii_element(path, tokens, tpos, el)
@@ -241,15 +257,18 @@ def _body(path, data, fmt, elements, pos):
 
 # --- mesh ----------------------------------------------------------------------------------
 def read(path, data):
+    if data.startswith(_text.UTF8_BOM):
+        data = data[len(_text.UTF8_BOM):]
     fmt, elements, pos = _header(path, data)
     types = {el.name: {n: t for n, t, _ in el.props} for el in elements}
     values = _body(path, data, fmt, elements, pos)
     vert = values.get("vertex")
     if vert is None:
-        raise MeshFormatError(f"{path}: PLY file has no 'vertex' element")
+        raise MeshFileError(f"{path}: PLY file has no 'vertex' element", path=path)
     for axis in "xyz":
         if axis not in vert or isinstance(vert[axis], tuple):
-            raise MeshFormatError(f"{path}: 'vertex' element has no scalar property {axis!r}")
+            raise MeshFileError(f"{path}: 'vertex' element has no scalar property {axis!r}",
+                                path=path)
     positions = np.empty((vert["x"].shape[0], 3), np.float32)
     with np.errstate(over="ignore"):                 # float32 overflow: caught as non-finite
         for i, axis in enumerate("xyz"):
@@ -288,24 +307,27 @@ def _faces(path, face, n_vertices):
     lists = [n for n in FACE_LISTS if isinstance(face.get(n), tuple)] or \
         [n for n, v in face.items() if isinstance(v, tuple)]
     if not lists:
-        raise MeshFormatError(f"{path}: 'face' element has no vertex_indices list")
+        raise MeshFileError(f"{path}: 'face' element has no vertex_indices list", path=path)
     flat, counts = face[lists[0]]
-    if flat.ndim == 2 and flat.shape[1] == 3 and flat.dtype.kind in "iu":
+    if flat.ndim == 2 and flat.shape[1] == 3 and flat.dtype.kind in "iu" and (
+            flat.dtype.itemsize < 4 or flat.dtype.kind == "i"):    # not uint32: it would wrap
         return flat.astype(np.int32)                 # uniform triangles; range checked later
     flat = flat.reshape(-1)
-    if flat.dtype.kind == "f" and flat.size and not (flat == np.floor(flat)).all():
-        raise MeshFormatError(f"{path}: face vertex indices must be integers")
-    if flat.size and (flat.min() < 0 or flat.max() >= n_vertices):
-        corner = np.flatnonzero((flat < 0) | (flat >= n_vertices))[0]
+    fraction = np.flatnonzero(flat != np.floor(flat)) if flat.dtype.kind == "f" else ()
+    outside = np.flatnonzero((flat < 0) | (flat >= n_vertices)) if flat.size else ()
+    if len(fraction) or len(outside):
+        corner = fraction[0] if len(fraction) else outside[0]
         f = int(np.searchsorted(np.cumsum(counts), corner, side="right"))
-        raise MeshFormatError(f"{path}: face {f} indexes vertex {flat[corner]:g}, outside "
-                              f"0..{n_vertices - 1}")
+        problem = ("has a vertex index that is not an integer" if len(fraction) else
+                   f"indexes a vertex outside {vertex_range(n_vertices)}")
+        raise MeshFileError(f"{path}: face {f} {problem}: {flat[corner].item()}",
+                            path=path)
     if counts.size and (counts == 3).all():
         return flat.reshape(-1, 3)
     short = np.flatnonzero(counts < 3)
     if short.size:
-        raise MeshFormatError(f"{path}: face {short[0]} has {counts[short[0]]} vertices "
-                              f"(a face needs at least 3)")
+        raise MeshFileError(f"{path}: face {short[0]} has {counts[short[0]]} vertices "
+                            f"(a face needs at least 3)", path=path)
     tri, _ = fan_triangles(counts)
     return flat[tri]
 

@@ -14,6 +14,7 @@ import sys
 import numpy as np
 
 from .. import draw, lights, transforms
+from ..errors import InputError, SceneError
 from ..material import Material
 from .meshes import load_mesh
 
@@ -24,10 +25,6 @@ if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - Python 3.10
     import tomli as tomllib
-
-
-class SceneError(ValueError):
-    """A scene file that cannot be read or does not follow the format."""
 
 
 # --- value checkers: each takes (value, where) and returns the checked value -------------
@@ -210,9 +207,16 @@ def _table(value, where):
 
 REQUIRED = object()
 
+def _canvas_side(value, where):
+    from ..framebuffer import MAX_SIDE   # here: the framebuffer imports this package
+    if _positive_int(value, where) > MAX_SIDE:
+        _fail(where, f"an integer in 1..{MAX_SIDE}", value)
+    return value
+
+
 CANVAS_KEYS = {
-    "width": (_positive_int, REQUIRED),
-    "height": (_positive_int, REQUIRED),
+    "width": (_canvas_side, REQUIRED),
+    "height": (_canvas_side, REQUIRED),
     "background": (_color, [0.0, 0.0, 0.0]),
     "alpha": (_boolean, False),
 }
@@ -298,6 +302,14 @@ def _check_table(table, keys, where):
 def parse_scene(data, source="<scene>", base_dir="."):
     """Check a scene given as a dict (parsed TOML); returns it with defaults filled in.
     ``source`` names the file in messages; mesh files are found relative to ``base_dir``."""
+    try:
+        return _parse_scene(data, source, base_dir)
+    except SceneError as exc:
+        exc.path = source if exc.path is None else exc.path
+        raise
+
+
+def _parse_scene(data, source, base_dir):
     top = {"canvas", "camera", "light", "mesh", "layer"}
     unknown = sorted(set(data) - top)
     if unknown:
@@ -305,6 +317,11 @@ def parse_scene(data, source="<scene>", base_dir="."):
     if "canvas" not in data:
         raise SceneError(f"{source}: missing required table [canvas]")
     canvas = _check_table(data["canvas"], CANVAS_KEYS, f"{source}: canvas")
+    from ..framebuffer import check_size
+    try:
+        check_size(canvas["width"], canvas["height"])
+    except InputError as exc:
+        raise SceneError(f"{source}: canvas: {exc}") from exc
     camera = _check_table(data.get("camera", {}), CAMERA_KEYS, f"{source}: camera")
     lights = [_check_kind(light, LIGHT_KEYS, f"{source}: light[{i}]")
               for i, light in enumerate(_array(data, "light", source))]
@@ -365,14 +382,18 @@ def load_scene(path):
     """Read and check a scene file; errors name the file and the key."""
     path = os.fspath(path)
     if not os.path.isfile(path):
-        raise SceneError(f"{path}: scene file not found")
+        raise SceneError(f"{path}: scene file not found", path=path)
+    with open(path, "rb") as f:
+        raw = f.read()
+    if raw.startswith(b"\xef\xbb\xbf"):                # a UTF-8 byte-order mark
+        raw = raw[3:]
     try:
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
+        data = tomllib.loads(raw.decode("utf-8"))
     except tomllib.TOMLDecodeError as exc:
-        raise SceneError(f"{path}: not valid TOML: {exc}") from None
+        raise SceneError(f"{path}: not valid TOML: {exc}", path=path,
+                         line=getattr(exc, "lineno", None)) from None
     except UnicodeDecodeError as exc:
-        raise SceneError(f"{path}: not valid UTF-8 text: {exc}") from None
+        raise SceneError(f"{path}: not valid UTF-8 text: {exc}", path=path) from None
     return parse_scene(data, path, os.path.dirname(os.path.abspath(path)))
 
 
@@ -393,6 +414,14 @@ def render_scene(scene, width=None, height=None, shading=None):
     """
     if not isinstance(scene, dict):
         scene = load_scene(scene)
+    try:
+        return _render_scene(scene, width, height, shading)
+    except SceneError as exc:
+        exc.path = scene["source"] if exc.path is None else exc.path
+        raise
+
+
+def _render_scene(scene, width, height, shading):
     canvas = scene["canvas"]
     w = width or canvas["width"]
     h = height or canvas["height"]
@@ -407,7 +436,7 @@ def render_scene(scene, width=None, height=None, shading=None):
         try:
             _draw_layer(image, layer, 4, scale)
         except (ValueError, TypeError) as exc:
-            raise SceneError(f"{layer['where']} ({layer['type']}): {exc}") from None
+            raise SceneError(f"{layer['where']} ({layer['type']}): {exc}") from exc
     return np.ascontiguousarray(image[:, :, :channels])
 
 
@@ -428,7 +457,7 @@ def _render_3d(pipe, scene, shading=None):
         else:
             pipe.projection = transforms.perspective(cam["fov"], aspect, cam["near"], cam["far"])
     except (ValueError, TypeError) as exc:
-        raise SceneError(f"{where}: {exc}") from None
+        raise SceneError(f"{where}: {exc}") from exc
     rig = _light_rig(scene["lights"], f"{scene['source']}: light")
     rigs = [rig if entry["lights"] is None
             else _light_rig(entry["lights"], f"{entry['where']}.lights")
@@ -438,7 +467,7 @@ def _render_3d(pipe, scene, shading=None):
         try:
             _draw_mesh(pipe, entry, shading)
         except (ValueError, TypeError, OSError) as exc:
-            raise SceneError(f"{entry['where']}: {exc}") from None
+            raise SceneError(f"{entry['where']}: {exc}") from exc
 
 
 def _light_rig(lights, where):
@@ -449,7 +478,7 @@ def _light_rig(lights, where):
         try:
             rig.append(LIGHTS[light["type"]](**args))
         except (ValueError, TypeError) as exc:
-            raise SceneError(f"{where}[{i}] ({light['type']}): {exc}") from None
+            raise SceneError(f"{where}[{i}] ({light['type']}): {exc}") from exc
     return rig
 
 
