@@ -7,24 +7,39 @@ import numpy as np
 
 
 # --- lines -------------------------------------------------------------------------------
-def line_pixels(x0, y0, x1, y1):
+def line_pixels(x0, y0, x1, y1, window=None):
     """Pixels of the segment by definition: for each major coordinate the minor coordinate
-    nearest the exact line, ties to the smaller one. Exact rational arithmetic."""
+    nearest the exact line, ties to the smaller one. Exact rational arithmetic.
+
+    With ``window = (width, height)`` only the pixels inside the image are returned, and
+    only major coordinates inside it are visited (so segments of 2**31 pixels stay cheap)."""
     from fractions import Fraction
     import math
     dx, dy = x1 - x0, y1 - y0
     if dx == 0 and dy == 0:
-        return [(x0, y0)]
+        return [(x0, y0)] if window is None or _inside((x0, y0), window) else []
     pixels = []
     if abs(dx) >= abs(dy):
-        for x in range(min(x0, x1), max(x0, x1) + 1):
+        lo, hi = min(x0, x1), max(x0, x1)
+        if window is not None:
+            lo, hi = max(lo, 0), min(hi, window[0] - 1)
+        for x in range(lo, hi + 1):
             y = y0 + Fraction(dy, dx) * (x - x0)
             pixels.append((x, math.ceil(y - Fraction(1, 2))))
     else:
-        for y in range(min(y0, y1), max(y0, y1) + 1):
+        lo, hi = min(y0, y1), max(y0, y1)
+        if window is not None:
+            lo, hi = max(lo, 0), min(hi, window[1] - 1)
+        for y in range(lo, hi + 1):
             x = x0 + Fraction(dx, dy) * (y - y0)
             pixels.append((math.ceil(x - Fraction(1, 2)), y))
+    if window is not None:
+        pixels = [p for p in pixels if _inside(p, window)]
     return pixels
+
+
+def _inside(pixel, window):
+    return 0 <= pixel[0] < window[0] and 0 <= pixel[1] < window[1]
 
 
 def draw_lines(image, segments, colors):
@@ -33,10 +48,9 @@ def draw_lines(image, segments, colors):
     count = 0
     for n, (x0, y0, x1, y1) in enumerate(segments):
         color = colors[n if len(colors) > 1 else 0]
-        for x, y in line_pixels(int(x0), int(y0), int(x1), int(y1)):
-            if 0 <= x < w and 0 <= y < h:
-                image[y, x] = color
-                count += 1
+        for x, y in line_pixels(int(x0), int(y0), int(x1), int(y1), window=(w, h)):
+            image[y, x] = color
+            count += 1
     return count
 
 
@@ -291,16 +305,20 @@ def ear_clip(points):
 
 
 # --- mesh normals --------------------------------------------------------------------------
-def mesh_vertex_normals(vertices, faces, weighting="area"):
+def mesh_vertex_normals(vertices, faces, weighting="area", return_weights=False):
     """Vertex normals by their definition, one face at a time in plain Python (float64).
 
     "area": the sum of each incident face's cross product (b - a) x (c - a), whose length is
     twice the face's area. "angle": the sum of each incident face's unit normal times the
     face's interior angle at the vertex, acos of the normalized dot product of the two edges
-    leaving it (Thürmer & Wüthrich 1998). Then normalized; zero sums stay (0, 0, 0)."""
+    leaving it (Thürmer & Wüthrich 1998). Then normalized; zero sums stay (0, 0, 0).
+    With ``return_weights`` also returns, per vertex, the length of the sum and the sum of
+    the lengths of the vectors summed (the first much smaller than the second means they
+    nearly cancel: the direction is rounding noise)."""
     import math
     verts = [tuple(float(c) for c in row) for row in np.asarray(vertices)]
     sums = [[0.0, 0.0, 0.0] for _ in verts]
+    weights = np.zeros(len(verts))
 
     def sub(p, q):
         return (p[0] - q[0], p[1] - q[1], p[2] - q[2])
@@ -326,12 +344,14 @@ def mesh_vertex_normals(vertices, faces, weighting="area"):
                 weight = math.acos(max(-1.0, min(1.0, cos))) / norm(n)
             for d in range(3):
                 sums[face[k]][d] += weight * n[d]
+            weights[face[k]] += weight * norm(n)
     out = np.zeros((len(verts), 3))
+    lengths = np.zeros(len(verts))
     for i, s in enumerate(sums):
-        length = norm(s)
-        if length > 0.0:
-            out[i] = [x / length for x in s]
-    return out
+        lengths[i] = norm(s)
+        if lengths[i] > 0.0:
+            out[i] = [x / lengths[i] for x in s]
+    return (out, lengths, weights) if return_weights else out
 
 
 # --- the 3-D pipeline ---------------------------------------------------------------------
