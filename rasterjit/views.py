@@ -7,6 +7,7 @@ counts and closedness. Uses only the public pipeline API; no pixel work of its o
 import numpy as np
 
 from . import transforms
+from .errors import InputTypeError
 from .lights import AmbientLight, DirectionalLight
 from .material import Material
 from .mesh import Mesh
@@ -86,7 +87,7 @@ def _parts(mesh):
             isinstance(p, tuple) and len(p) == 2 and isinstance(p[0], Mesh)
             and (p[1] is None or isinstance(p[1], Material)) for p in mesh):
         return list(mesh)
-    raise TypeError(f"mesh must be a rasterjit.Mesh or a list of (Mesh, Material or None) "
+    raise InputTypeError(f"mesh must be a rasterjit.Mesh or a list of (Mesh, Material or None) "
                     f"pairs, got {type(mesh).__name__}")
 
 

@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 import rasterjit as rj
-from rasterjit.io.meshes import MeshFormatError
+from rasterjit.errors import MeshFileError as MeshFormatError
 from rasterjit.io.scene import SceneError, load_scene, parse_scene, render_scene
 
 SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")

@@ -19,7 +19,8 @@ import numpy as np
 
 from ..material import Material
 from ..texture import Texture
-from .meshes import MeshFormatError, load_mesh
+from ..errors import MeshFileError
+from .meshes import load_mesh
 
 # map_Kd options and how many arguments each takes (MTL spec, "Options for texture maps")
 MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
@@ -28,7 +29,7 @@ MAP_OPTIONS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-cl
 
 def read_mtl(path):
     """The materials of the MTL file at ``path`` as a dict {name: Material}, in file order.
-    Raises FileNotFoundError, or MeshFormatError naming the file and line."""
+    Raises FileNotFoundError, or MeshFileError naming the file and line."""
     path = os.fspath(path)
     if not os.path.isfile(path):
         raise FileNotFoundError(f"material library not found: {path}")
@@ -45,13 +46,13 @@ def read_mtl(path):
         where = f"{path}:{number}"
         if key == "newmtl":
             if not rest:
-                raise MeshFormatError(f"{where}: newmtl without a name")
+                raise MeshFileError(f"{where}: newmtl without a name")
             current = entries.setdefault(rest, {})
             continue
         if key not in ("Ka", "Kd", "Ks", "Ke", "Ns", "d", "Tr", "illum", "map_Kd"):
             continue
         if current is None:
-            raise MeshFormatError(f"{where}: {key!r} before any newmtl")
+            raise MeshFileError(f"{where}: {key!r} before any newmtl")
         if key == "map_Kd":
             current["map_Kd"] = _map_args(rest, base, where)
         elif key in ("Ka", "Kd", "Ks", "Ke"):
@@ -64,13 +65,13 @@ def read_mtl(path):
 def _floats(text, where, key, counts):
     words = text.split()
     if words and words[0] in ("spectral", "xyz"):
-        raise MeshFormatError(f"{where}: {key} {words[0]} colours are not supported (give r g b)")
+        raise MeshFileError(f"{where}: {key} {words[0]} colours are not supported (give r g b)")
     try:
         values = [float(w) for w in words]
     except ValueError:
-        raise MeshFormatError(f"{where}: {key} needs numbers, got {text!r}"[:200]) from None
+        raise MeshFileError(f"{where}: {key} needs numbers, got {text!r}"[:200]) from None
     if len(values) not in counts or not np.all(np.isfinite(values)):
-        raise MeshFormatError(f"{where}: {key} needs {' or '.join(map(str, counts))} finite "
+        raise MeshFileError(f"{where}: {key} needs {' or '.join(map(str, counts))} finite "
                               f"numbers, got {text!r}"[:200])
     return values * 3 if len(values) == 1 and 3 in counts else values
 
@@ -86,7 +87,7 @@ def _map_args(text, base, where):
         i += 1 + MAP_OPTIONS[words[i]]
     name = " ".join(words[i:])
     if not name:
-        raise MeshFormatError(f"{where}: map_Kd without a file name")
+        raise MeshFileError(f"{where}: map_Kd without a file name")
     return os.path.join(base, name.replace("\\", os.sep)), wrap
 
 
@@ -106,7 +107,7 @@ def _material(entry, path, name):
         try:
             texture = Texture(image, filter="trilinear", wrap=wrap, srgb=True)
         except (OSError, ValueError, TypeError) as exc:
-            raise MeshFormatError(f"{path}: material {name!r}: map_Kd: {exc}") from None
+            raise MeshFileError(f"{path}: material {name!r}: map_Kd: {exc}") from None
     return Material(diffuse=np.r_[kd, np.clip(opacity, 0.0, 1.0)], ambient=ambient,
                     specular=specular, shininess=max(0.0, entry.get("Ns", 32.0)),
                     emission=color("Ke", [0.0, 0.0, 0.0]), texture=texture)

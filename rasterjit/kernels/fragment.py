@@ -20,7 +20,6 @@ the fragment colour (GL_REPLACE), no lighting.
 [3] wrap u, [4] wrap v (codes of ``texture.py``); ``texels`` and ``table`` as there.
 Texture coordinates are interpolated and sampled by ``texture.sample_at``.
 """
-import numpy as np
 
 from .._jit import inline_kernel, kernel
 from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
