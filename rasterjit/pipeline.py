@@ -20,7 +20,7 @@ from ._jit import parallel_section
 from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
-from .kernels.raster import DEPTH_FUNCS
+from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, VIS_PAD
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
 from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, PHONG, PHONG_MODEL,
                             SHADING_MODES, UNLIT, UNLIT_COLORS)
@@ -337,6 +337,12 @@ class _DrawState:
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
+        if func == DEPTH_LESS and depth_write:
+            vis = self._buffer("vis", (self.threads, BAND_ROWS * self.width + VIS_PAD),
+                               np.uint64)
+            return parallel.raster_stage_less(self.items, self.band_start, *self.records,
+                                              depth.view(np.int32), self.ids, self.width,
+                                              self.height, vis)
         return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
                                      self.ids, self.width, self.height, func,
                                      bool(depth_write))

@@ -29,7 +29,7 @@ def draw_segments_banded(image, segments, colors, n_bands):
 # --- the 3-D frame ---------------------------------------------------------------------
 from .bin import BAND_ROWS, bin_offsets, fill_bins
 from .clip import MAX_POLY
-from .raster import DEPTH_LESS, raster_band_generic, raster_band_less
+from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
 from .setup import setup_clipped, setup_faces
 from .shade import (CONSTANT, FLAT, GOURAUD, LAMBERT, UNLIT_COLORS, shade_rows_constant,
                     shade_rows_flat, shade_rows_gouraud, shade_rows_lambert, shade_rows_phong,
@@ -122,28 +122,46 @@ def bin_stage(rec_face, rec_box, n_slots, counts):
 
 
 @parallel_kernel
+def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth_bits,
+                      ids, width, height, vis):
+    """Depth test "less" with depth writes: worker ``t`` takes bands t, t + T, ... (T =
+    ``vis.shape[0]`` workers), each copied into the worker's visibility words ``vis[t]``,
+    rasterized there and copied back into ``depth_bits`` (the float32 depth buffer viewed
+    as int32) and ``ids``. Returns the fragments that passed the depth test."""
+    n_bands = band_start.shape[0] - 1
+    n_workers = vis.shape[0]
+    passed = np.zeros(n_workers, np.int64)
+    for t in prange(n_workers):
+        for band in range(t, n_bands, n_workers):
+            row_min = band * BAND_ROWS
+            row_max = min(height - 1, row_min + BAND_ROWS - 1)
+            p0 = row_min * width
+            n = (row_max - row_min + 1) * width
+            pack_words(depth_bits, p0, n, vis[t])
+            passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
+                                          band_start[band + 1], rec_face, rec_fx, rec_fy,
+                                          rec_z, rec_box, vis[t], width)
+            unpack_words(vis[t], p0, n, depth_bits, ids)
+    return passed.sum()
+
+
+@parallel_kernel
 def raster_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth, ids,
                  width, height, depth_func, depth_write):
-    """Rasterize every band in parallel (each first clears its rows of ``ids`` to -1);
-    returns the fragments that passed the depth test."""
+    """Any other depth state: every band in parallel (each first clears its rows of ``ids``
+    to -1); returns the fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     passed = np.zeros(n_bands, np.int64)
     edges = np.empty((n_bands, 9), np.int64)
-    fast = depth_func == DEPTH_LESS and depth_write
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         for p in range(row_min * width, (row_max + 1) * width):
             ids[p] = -1
-        if fast:
-            passed[band] = raster_band_less(row_min, row_max, items, band_start[band],
-                                            band_start[band + 1], rec_face, rec_fx, rec_fy,
-                                            rec_z, rec_box, depth, ids, width, edges[band])
-        else:
-            passed[band] = raster_band_generic(row_min, row_max, items, band_start[band],
-                                               band_start[band + 1], rec_face, rec_fx, rec_fy,
-                                               rec_z, rec_box, depth, ids, width, depth_func,
-                                               depth_write, edges[band])
+        passed[band] = raster_band_generic(row_min, row_max, items, band_start[band],
+                                           band_start[band + 1], rec_face, rec_fx, rec_fy,
+                                           rec_z, rec_box, depth, ids, width, depth_func,
+                                           depth_write, edges[band])
     return passed.sum()
 
 

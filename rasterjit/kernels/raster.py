@@ -17,9 +17,22 @@ Window depth is clamped to [0, 1] and compared in float32, as the depth buffer h
 The shading pass (``shade``) later colours every pixel whose id this draw wrote.
 
 Depth functions use OpenGL's order (glDepthFunc): 0 never, 1 less, 2 equal, 3 lequal,
-4 greater, 5 notequal, 6 gequal, 7 always. "less" with depth writes, the common state, is
-its own kernel in which the function is a constant (llvmpipe-style variant selection);
-every other state runs the generic kernel.
+4 greater, 5 notequal, 6 gequal, 7 always. "less" with depth writes, the common state, has
+its own kernels (llvmpipe-style variant selection) working on visibility words; every other
+state runs the generic kernel on the depth and id buffers directly.
+
+Visibility words (DESIGN.md, measured lessons): for "less" with depth writes a band is
+first copied into a per-worker buffer of 64-bit words ``depth key << 32 | (id + 1)``, where
+the key is the float32 bit pattern of the stored depth (non-negative floats order like
+their bits; a stored depth no fragment can pass — zero, negative, NaN — gets key 0) and
+id + 1 is 0 for "not drawn by this draw". A fragment is then one unsigned ``min``: it wins
+exactly when its depth is less, and a tie keeps the earlier fragment because records come
+in submission order (a later face has a larger id; a tie with an earlier draw keeps id 0).
+No branch and no select on the store, so the loops compile to SIMD code; the tiny path
+tests its rows in fixed groups of 4 lanes (the buffer has ``VIS_PAD`` spare words).
+Afterwards the words go back to the depth buffer (where this draw won) and the id buffer.
+The values are those of the generic kernel bit for bit: the same depth arithmetic, the
+same comparison.
 """
 import math
 
@@ -31,6 +44,12 @@ from .interp import HALF, SUBPIXEL
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
 DEPTH_LESS = 1
 TINY_COLUMNS = 8
+VIS_PAD = 8                                 # words past a band buffer's rows (tiny lanes)
+NO_WORD = np.uint64(0xFFFFFFFFFFFFFFFF)     # a lane that covers nothing
+ONE_BITS = np.int32(0x3F800000)             # float32 1.0
+INF_BITS = np.int32(0x7F800000)             # float32 +inf
+WORD_SHIFT = np.uint64(32)
+LOW_MASK = np.uint64(0xFFFFFFFF)
 
 
 @inline_kernel
@@ -154,6 +173,22 @@ def raster_spans(row0, row1, c0, c1, e, za, zx, zy, face, depth, ids, width, dep
 
 
 @inline_kernel
+def record_edges(k, rec_fx, rec_fy):
+    """The nine edge coefficients (a, b, k per edge, ``edge_coefficients``) of record ``k``:
+    edges 0 → 1, 1 → 2, 2 → 0."""
+    x0 = np.int64(rec_fx[k, 0])
+    x1 = np.int64(rec_fx[k, 1])
+    x2 = np.int64(rec_fx[k, 2])
+    y0 = np.int64(rec_fy[k, 0])
+    y1 = np.int64(rec_fy[k, 1])
+    y2 = np.int64(rec_fy[k, 2])
+    a0, b0, k0 = edge_coefficients(x0, y0, x1, y1)
+    a1, b1, k1 = edge_coefficients(x1, y1, x2, y2)
+    a2, b2, k2 = edge_coefficients(x2, y2, x0, y0)
+    return a0, b0, k0, a1, b1, k1, a2, b2, k2
+
+
+@inline_kernel
 def raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
                      rec_box, depth, ids, width, depth_func, depth_write, e):
     """Rasterize records ``items[i0:i1]`` into rows ``row_min..row_max``; ``e`` (9,) int64
@@ -161,15 +196,7 @@ def raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
     passed = 0
     for i in range(i0, i1):
         k = items[i]
-        x0 = np.int64(rec_fx[k, 0])
-        x1 = np.int64(rec_fx[k, 1])
-        x2 = np.int64(rec_fx[k, 2])
-        y0 = np.int64(rec_fy[k, 0])
-        y1 = np.int64(rec_fy[k, 1])
-        y2 = np.int64(rec_fy[k, 2])
-        e[0], e[1], e[2] = edge_coefficients(x0, y0, x1, y1)
-        e[3], e[4], e[5] = edge_coefficients(x1, y1, x2, y2)
-        e[6], e[7], e[8] = edge_coefficients(x2, y2, x0, y0)
+        e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[8] = record_edges(k, rec_fx, rec_fy)
         c0 = rec_box[k, 0]
         c1 = rec_box[k, 1]
         r0 = max(row_min, rec_box[k, 2])
@@ -188,18 +215,128 @@ def raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
 
 
 @kernel
-def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                     rec_box, depth, ids, width, e):
+def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
+                        rec_box, depth, ids, width, depth_func, depth_write, e):
     """Rasterize records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat
-    ``depth`` (float32) and ``ids`` (int32) buffers with depth test "less" and depth
-    writes on. Returns fragments that passed."""
+    ``depth`` (float32) and ``ids`` (int32) buffers with any depth function and depth-write
+    state. ``e`` (9,) int64 is scratch. Returns fragments that passed."""
     return raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                            rec_box, depth, ids, width, DEPTH_LESS, True, e)
+                            rec_box, depth, ids, width, depth_func, depth_write, e)
+
+
+# --- "less" with depth writes: visibility words ------------------------------------------
+@inline_kernel
+def depth_word(z, idp1):
+    """The visibility word of a fragment at window depth ``z`` (float64, unclamped) of the
+    face with id + 1 = ``idp1``: float32 bits of z clamped to [0, 1], shifted up, or-ed with
+    idp1. Rounding to float32 first and clamping the bits is the same as clamping first
+    (rounding is monotonic; 0 and 1 are exact), and integer min/max are branch-free."""
+    bits = np.float32(z).view(np.int32)
+    bits = min(max(bits, np.int32(0)), ONE_BITS)
+    return (np.uint64(bits) << WORD_SHIFT) | idp1
+
+
+@inline_kernel
+def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
+               vis, width, row_min):
+    """``raster_tiny`` on visibility words: each row of the box as lanes c0..c0 + n - 1 with
+    n the box width rounded up to 4 (the lanes past c1 cover nothing: they rewrite their
+    word unchanged), so every row is whole vector steps. Returns fragments that passed."""
+    passed = 0
+    w = c1 - c0 + 1
+    n = (w + 3) & ~3
+    step0 = a0 * SUBPIXEL
+    step1 = a1 * SUBPIXEL
+    step2 = a2 * SUBPIXEL
+    px0 = np.int64(c0) * SUBPIXEL + HALF
+    for r in range(row0, row1 + 1):
+        py = np.int64(r) * SUBPIXEL + HALF
+        e0 = a0 * px0 + b0 * py + k0
+        e1 = a1 * px0 + b1 * py + k1
+        e2 = a2 * px0 + b2 * py + k2
+        zrow = za + zx * (c0 + 0.5) + zy * (r + 0.5)
+        base = (r - row_min) * width + c0
+        row = vis[base:base + n]
+        for i in range(n):
+            inside = ((e0 + step0 * i) | (e1 + step1 * i) | (e2 + step2 * i)) >= 0
+            word = depth_word(zrow + zx * i, idp1)
+            new = word if inside & (i < w) else NO_WORD
+            old = row[i]
+            passed += new < old
+            row[i] = min(new, old)
+    return passed
+
+
+@inline_kernel
+def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
+               vis, width, row_min):
+    """``raster_spans`` on visibility words. Returns fragments that passed."""
+    passed = 0
+    for r in range(row0, row1 + 1):
+        py = np.int64(r) * SUBPIXEL + HALF
+        lo, hi = span_bound(a0, b0 * py + k0, np.int64(c0), np.int64(c1))
+        lo, hi = span_bound(a1, b1 * py + k1, lo, hi)
+        lo, hi = span_bound(a2, b2 * py + k2, lo, hi)
+        if lo > hi:
+            continue
+        zrow = za + zx * (lo + 0.5) + zy * (r + 0.5)
+        base = (r - row_min) * width + lo
+        row = vis[base:base + hi - lo + 1]
+        for i in range(hi - lo + 1):
+            new = depth_word(zrow + zx * i, idp1)
+            old = row[i]
+            passed += new < old
+            row[i] = min(new, old)
+    return passed
 
 
 @kernel
-def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                        rec_box, depth, ids, width, depth_func, depth_write, e):
-    """``raster_band_less`` for any depth function and depth-write state."""
-    return raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                            rec_box, depth, ids, width, depth_func, depth_write, e)
+def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
+                     rec_box, vis, width):
+    """Rasterize records ``items[i0:i1]`` into the visibility words ``vis`` of rows
+    ``row_min..row_max`` (row-major from ``row_min``; ``pack_words`` filled them) with
+    depth test "less" and depth writes on. Returns fragments that passed."""
+    passed = 0
+    for i in range(i0, i1):
+        k = items[i]
+        a0, b0, k0, a1, b1, k1, a2, b2, k2 = record_edges(k, rec_fx, rec_fy)
+        c0 = rec_box[k, 0]
+        c1 = rec_box[k, 1]
+        r0 = max(row_min, rec_box[k, 2])
+        r1 = min(row_max, rec_box[k, 3])
+        idp1 = np.uint64(rec_face[k] + 1)
+        za = rec_z[k, 0]
+        zx = rec_z[k, 1]
+        zy = rec_z[k, 2]
+        if c1 - c0 < TINY_COLUMNS:
+            passed += tiny_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
+                                 zy, idp1, vis, width, row_min)
+        else:
+            passed += span_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
+                                 zy, idp1, vis, width, row_min)
+    return passed
+
+
+@kernel
+def pack_words(depth_bits, p0, n, vis):
+    """Visibility words of the depth buffer's pixels ``p0..p0+n-1`` (``depth_bits``: the
+    float32 depth buffer viewed as int32) into ``vis[:n]``: key << 32 with id + 1 = 0; the
+    key is the depth's bit pattern when a fragment can pass it (0 < depth <= inf), else 0."""
+    src = depth_bits[p0:p0 + n]
+    for p in range(n):
+        bits = src[p]
+        ok = (bits > 0) & (bits <= INF_BITS)
+        vis[p] = (np.uint64(bits) << WORD_SHIFT) if ok else np.uint64(0)
+
+
+@kernel
+def unpack_words(vis, p0, n, depth_bits, ids):
+    """Back from ``vis[:n]`` to pixels ``p0..p0+n-1``: the id (-1 where this draw drew
+    nothing) and, where it drew, the depth."""
+    dst = depth_bits[p0:p0 + n]
+    out = ids[p0:p0 + n]
+    for p in range(n):
+        word = vis[p]
+        idp1 = np.int32(word & LOW_MASK)
+        out[p] = idp1 - 1
+        dst[p] = np.int32(word >> WORD_SHIFT) if idp1 != 0 else dst[p]
