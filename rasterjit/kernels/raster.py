@@ -10,8 +10,10 @@ measured lessons):
   tested branch-free, the three biased edge values stepped by their x increments and
   or-ed together (a negative value sets the sign bit);
 * larger triangles: per row the exact run of covered columns is solved from the edge
-  functions (three integer divisions a row), and the inner loop over the run is straight
-  line code (depth ``z = z_row + zx·c``, compare, select) that LLVM vectorizes.
+  functions (``span_bound``: an estimate and an exact correction per edge and row; the
+  visibility-word kernels walk each edge's bound from row to row instead, ``edge_walk``),
+  and the inner loop over the run is straight line code (depth ``z = z_row + zx·c``,
+  compare, select) that LLVM vectorizes.
 
 Window depth is clamped to [0, 1] and compared in float32, as the depth buffer holds it.
 The shading pass (``shade``) later colours every pixel whose id this draw wrote.
@@ -268,25 +270,78 @@ def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
 
 
 @inline_kernel
+def edge_walk(a, b, kr):
+    """Where the edge ``a·(256c + 128) + kr ≥ 0`` (``kr`` its row constant, ``b`` its y
+    coefficient) bounds the columns c of a row, and how that bound moves from row to row,
+    exactly, in integers (Bresenham's stepping: no division per row). Returns
+    (q, e, dq, rem, s, turn): for a > 0, q is the smallest column inside, for a < 0 the
+    largest, and e = the edge value at q, in [0, s) with s = 256|a|; one row down,
+    ``e += rem; q += dq`` and then, where e >= s, ``e -= s; q += turn``. For a = 0 the edge
+    does not depend on c: e = kr (the row is inside when e >= 0) and rem = 256b; s = 2**62
+    is never reached."""
+    if a == 0:
+        return np.int64(0), kr, np.int64(0), SUBPIXEL * b, np.int64(1) << 62, np.int64(0)
+    s = SUBPIXEL * abs(a)
+    q = np.int64(math.floor((-kr - HALF * a) / (SUBPIXEL * a)))     # then made exact
+    step = SUBPIXEL * b
+    if a > 0:
+        while a * (SUBPIXEL * q + HALF) + kr < 0:
+            q += 1
+        while a * (SUBPIXEL * (q - 1) + HALF) + kr >= 0:
+            q -= 1
+        d = step // s                              # 256b = s·d + rem, rem in [0, s)
+        return q, a * (SUBPIXEL * q + HALF) + kr, -d, step - s * d, s, np.int64(-1)
+    while a * (SUBPIXEL * q + HALF) + kr < 0:
+        q -= 1
+    while a * (SUBPIXEL * (q + 1) + HALF) + kr >= 0:
+        q += 1
+    d = step // s
+    return q, a * (SUBPIXEL * q + HALF) + kr, d, step - s * d, s, np.int64(1)
+
+
+@inline_kernel
+def edge_step(q, e, dq, rem, s, turn):
+    """``edge_walk``'s bound one row down: returns (q, e)."""
+    e += rem
+    q += dq
+    over = e >= s
+    return (q + turn if over else q), (e - s if over else e)
+
+
+@inline_kernel
 def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
                vis, width, row_min):
-    """``raster_spans`` on visibility words. Returns fragments that passed."""
+    """``raster_spans`` on visibility words: the same covered run [lo, hi] of each row (the
+    columns of [c0, c1] that the three ``span_bound`` calls would leave, found by walking
+    each edge's bound from row to row: ``edge_walk``), the same depth steps from lo, and the
+    run done in whole steps of 4 lanes (lanes past hi cover nothing). Returns fragments that
+    passed."""
     passed = 0
+    py = np.int64(row0) * SUBPIXEL + HALF
+    q0, e0, d0, m0, s0, t0 = edge_walk(a0, b0, b0 * py + k0)
+    q1, e1, d1, m1, s1, t1 = edge_walk(a1, b1, b1 * py + k1)
+    q2, e2, d2, m2, s2, t2 = edge_walk(a2, b2, b2 * py + k2)
+    first = np.int64(c0)
+    last = np.int64(c1)
     for r in range(row0, row1 + 1):
-        py = np.int64(r) * SUBPIXEL + HALF
-        lo, hi = span_bound(a0, b0 * py + k0, np.int64(c0), np.int64(c1))
-        lo, hi = span_bound(a1, b1 * py + k1, lo, hi)
-        lo, hi = span_bound(a2, b2 * py + k2, lo, hi)
-        if lo > hi:
-            continue
-        zrow = za + zx * (lo + 0.5) + zy * (r + 0.5)
-        base = (r - row_min) * width + lo
-        row = vis[base:base + hi - lo + 1]
-        for i in range(hi - lo + 1):
-            new = depth_word(zrow + zx * i, idp1)
-            old = row[i]
-            passed += new < old
-            row[i] = min(new, old)
+        lo = max(first, q0 if a0 > 0 else first, q1 if a1 > 0 else first,
+                 q2 if a2 > 0 else first)
+        hi = min(last, q0 if a0 < 0 else last, q1 if a1 < 0 else last, q2 if a2 < 0 else last)
+        flat_out = (a0 == 0) & (e0 < 0) | (a1 == 0) & (e1 < 0) | (a2 == 0) & (e2 < 0)
+        if lo <= hi and not flat_out:
+            zrow = za + zx * (lo + 0.5) + zy * (r + 0.5)
+            n = hi - lo + 1
+            lanes = (n + 3) & ~3
+            base = (r - row_min) * width + lo
+            row = vis[base:base + lanes]
+            for i in range(lanes):
+                new = depth_word(zrow + zx * i, idp1) if i < n else NO_WORD
+                old = row[i]
+                passed += new < old
+                row[i] = min(new, old)
+        q0, e0 = edge_step(q0, e0, d0, m0, s0, t0)
+        q1, e1 = edge_step(q1, e1, d1, m1, s1, t1)
+        q2, e2 = edge_step(q2, e2, d2, m2, s2, t2)
     return passed
 
 
