@@ -20,7 +20,7 @@ from ._jit import parallel_section
 from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
-from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, VIS_PAD
+from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
 from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, PHONG, PHONG_MODEL,
                             SHADING_MODES, UNLIT, UNLIT_COLORS)
@@ -340,9 +340,11 @@ class _DrawState:
         if func == DEPTH_LESS and depth_write:
             vis = self._buffer("vis", (self.threads, BAND_ROWS * self.width + VIS_PAD),
                                np.uint64)
+            n_segments = (self.width + SEGMENT - 1) // SEGMENT
+            bounds = self._buffer("bounds", (self.threads, BAND_ROWS * n_segments), np.uint64)
             return parallel.raster_stage_less(self.items, self.band_start, *self.records,
                                               depth.view(np.int32), self.ids, self.width,
-                                              self.height, vis)
+                                              self.height, vis, bounds)
         return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
                                      self.ids, self.width, self.height, func,
                                      bool(depth_write))

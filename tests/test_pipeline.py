@@ -63,6 +63,25 @@ def test_random_triangles_match_reference():
         assert (got >= 0).mean() > 0.2
 
 
+def test_wide_overlapping_triangles_match_reference():
+    # boxes wider than raster.WIDE_COLUMNS: runs are skipped per 64-column segment where an
+    # earlier, nearer triangle already covers the segment; slanted both ways in depth
+    rng = np.random.default_rng(22)
+    pipe = rj.Pipeline(300, 50, background=(0, 0, 0, 0))
+    pipe.projection = rj.perspective(40, 300 / 50, 0.5, 20)
+    depth = rng.uniform(3, 8, 10)
+    x = rng.uniform(-1.2, 1.2, (10, 3)) * depth[:, None] * 2
+    x[:, 0], x[:, 1] = -2 * depth * rng.uniform(0.3, 1, 10), 2 * depth * rng.uniform(0.3, 1, 10)
+    y = rng.uniform(-1.5, 1.5, (10, 3)) * depth[:, None] * 0.47
+    z = -depth[:, None] + rng.uniform(-1.5, 1.5, (10, 3))
+    tris = np.stack([x, y, z], axis=2)[np.argsort(depth)]   # nearest first: the later ones
+    clip = clip_coords(pipe, tris)                          # are mostly hidden
+    columns = (clip[:, :, 0] / clip[:, :, 3] + 1) / 2 * 300
+    assert (columns.max(1) - columns.min(1) > 130).all()
+    got = check_against_reference(pipe, tris)
+    assert (got >= 0).mean() > 0.5 and len(np.unique(got)) > 4
+
+
 def test_triangles_crossing_the_camera_plane_match_reference():
     rng = np.random.default_rng(21)
     pipe = perspective_pipe()

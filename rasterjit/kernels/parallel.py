@@ -123,13 +123,15 @@ def bin_stage(rec_face, rec_box, n_slots, counts):
 
 @parallel_kernel
 def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth_bits,
-                      ids, width, height, vis):
+                      ids, width, height, vis, bounds):
     """Depth test "less" with depth writes: worker ``t`` takes bands t, t + T, ... (T =
-    ``vis.shape[0]`` workers), each copied into the worker's visibility words ``vis[t]``,
-    rasterized there and copied back into ``depth_bits`` (the float32 depth buffer viewed
-    as int32) and ``ids``. Returns the fragments that passed the depth test."""
+    ``vis.shape[0]`` workers), each copied into the worker's visibility words ``vis[t]``
+    (segment bounds ``bounds[t]``), rasterized there and copied back into ``depth_bits``
+    (the float32 depth buffer viewed as int32) and ``ids``. Returns the fragments that
+    passed the depth test."""
     n_bands = band_start.shape[0] - 1
     n_workers = vis.shape[0]
+    n_segments = bounds.shape[1] // BAND_ROWS
     passed = np.zeros(n_workers, np.int64)
     for t in prange(n_workers):
         for band in range(t, n_bands, n_workers):
@@ -137,10 +139,11 @@ def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_bo
             row_max = min(height - 1, row_min + BAND_ROWS - 1)
             p0 = row_min * width
             n = (row_max - row_min + 1) * width
-            pack_words(depth_bits, p0, n, vis[t])
+            pack_words(depth_bits, p0, n, vis[t], bounds[t])
             passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
                                           band_start[band + 1], rec_face, rec_fx, rec_fy,
-                                          rec_z, rec_box, vis[t], width)
+                                          rec_z, rec_box, vis[t], width, bounds[t],
+                                          n_segments)
             unpack_words(vis[t], p0, n, depth_bits, ids)
     return passed.sum()
 

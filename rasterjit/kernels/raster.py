@@ -35,6 +35,13 @@ tests its rows in fixed groups of 4 lanes (the buffer has ``VIS_PAD`` spare word
 Afterwards the words go back to the depth buffer (where this draw won) and the id buffer.
 The values are those of the generic kernel bit for bit: the same depth arithmetic, the
 same comparison.
+
+Wide triangles (box at least ``WIDE_COLUMNS`` wide) also keep, per 64-column segment of
+each row, an upper bound of the words there (one level of a hierarchical z-buffer, Greene,
+Kass & Miller 1993): unknown (``NO_WORD``) after packing, the exact maximum once a run has
+covered the whole segment, and only ever too large afterwards (words only decrease). A
+run's part in a segment whose smallest word is not below the bound cannot pass anywhere
+there and is skipped: the occluded parts of large triangles cost one compare per segment.
 """
 import math
 
@@ -47,6 +54,9 @@ DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequa
 DEPTH_LESS = 1
 TINY_COLUMNS = 8
 VIS_PAD = 8                                 # words past a band buffer's rows (tiny lanes)
+SEGMENT_SHIFT = 6                           # row segments of 64 columns carry a word bound
+SEGMENT = 1 << SEGMENT_SHIFT
+WIDE_COLUMNS = 2 * SEGMENT                  # boxes at least this wide test the bounds
 NO_WORD = np.uint64(0xFFFFFFFFFFFFFFFF)     # a lane that covers nothing
 ONE_BITS = np.int32(0x3F800000)             # float32 1.0
 INF_BITS = np.int32(0x7F800000)             # float32 +inf
@@ -345,12 +355,70 @@ def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
     return passed
 
 
+@inline_kernel
+def run_words(row, i0, n, zrow, zx, idp1):
+    """Lanes ``i0..i0+n-1`` of a run starting at ``row[0]`` (depth ``zrow + zx·i`` at lane i),
+    in whole steps of 4 lanes. Returns (fragments that passed, largest word left there)."""
+    passed = 0
+    top = np.uint64(0)
+    lanes = (n + 3) & ~3
+    run = row[i0:i0 + lanes]
+    for i in range(lanes):
+        new = depth_word(zrow + zx * (i0 + i), idp1) if i < n else NO_WORD
+        old = run[i]
+        passed += new < old
+        word = min(new, old)
+        run[i] = word
+        top = max(top, word)
+    return passed, top
+
+
+@kernel
+def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1, vis,
+               width, row_min, bounds, n_segments):
+    """``span_words`` for a wide triangle, segment by segment of each run, skipping the
+    segments its words cannot pass (``bounds``: the segment bounds of the band's rows, row
+    by row, ``n_segments`` a row). Returns fragments that passed."""
+    passed = 0
+    py = np.int64(row0) * SUBPIXEL + HALF
+    q0, e0, d0, m0, s0, t0 = edge_walk(a0, b0, b0 * py + k0)
+    q1, e1, d1, m1, s1, t1 = edge_walk(a1, b1, b1 * py + k1)
+    q2, e2, d2, m2, s2, t2 = edge_walk(a2, b2, b2 * py + k2)
+    first = np.int64(c0)
+    last = np.int64(c1)
+    for r in range(row0, row1 + 1):
+        lo = max(first, q0 if a0 > 0 else first, q1 if a1 > 0 else first,
+                 q2 if a2 > 0 else first)
+        hi = min(last, q0 if a0 < 0 else last, q1 if a1 < 0 else last, q2 if a2 < 0 else last)
+        flat_out = (a0 == 0) & (e0 < 0) | (a1 == 0) & (e1 < 0) | (a2 == 0) & (e2 < 0)
+        if lo <= hi and not flat_out:
+            zrow = za + zx * (lo + 0.5) + zy * (r + 0.5)
+            base = (r - row_min) * width + lo
+            row = vis[base:base + hi - lo + 4]
+            row_bounds = bounds[(r - row_min) * n_segments:(r - row_min + 1) * n_segments]
+            for seg in range(lo >> SEGMENT_SHIFT, (hi >> SEGMENT_SHIFT) + 1):
+                start = max(lo, seg << SEGMENT_SHIFT)
+                end = min(hi, ((seg + 1) << SEGMENT_SHIFT) - 1)
+                nearest = zrow + zx * ((start if zx >= 0.0 else end) - lo)  # z is monotonic
+                if depth_word(nearest, idp1) >= row_bounds[seg]:
+                    continue
+                p, top = run_words(row, start - lo, end - start + 1, zrow, zx, idp1)
+                passed += p
+                if end - start == SEGMENT - 1:
+                    row_bounds[seg] = top
+        q0, e0 = edge_step(q0, e0, d0, m0, s0, t0)
+        q1, e1 = edge_step(q1, e1, d1, m1, s1, t1)
+        q2, e2 = edge_step(q2, e2, d2, m2, s2, t2)
+    return passed
+
+
 @kernel
 def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                     rec_box, vis, width):
+                     rec_box, vis, width, bounds, n_segments):
     """Rasterize records ``items[i0:i1]`` into the visibility words ``vis`` of rows
-    ``row_min..row_max`` (row-major from ``row_min``; ``pack_words`` filled them) with
-    depth test "less" and depth writes on. Returns fragments that passed."""
+    ``row_min..row_max`` (row-major from ``row_min``; ``pack_words`` filled them and their
+    segment ``bounds``) with depth test "less" and depth writes on. Returns fragments that
+    passed."""
     passed = 0
     for i in range(i0, i1):
         k = items[i]
@@ -366,22 +434,28 @@ def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
         if c1 - c0 < TINY_COLUMNS:
             passed += tiny_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
                                  zy, idp1, vis, width, row_min)
-        else:
+        elif c1 - c0 < WIDE_COLUMNS:
             passed += span_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
                                  zy, idp1, vis, width, row_min)
+        else:
+            passed += wide_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
+                                 zy, idp1, vis, width, row_min, bounds, n_segments)
     return passed
 
 
 @kernel
-def pack_words(depth_bits, p0, n, vis):
+def pack_words(depth_bits, p0, n, vis, bounds):
     """Visibility words of the depth buffer's pixels ``p0..p0+n-1`` (``depth_bits``: the
     float32 depth buffer viewed as int32) into ``vis[:n]``: key << 32 with id + 1 = 0; the
-    key is the depth's bit pattern when a fragment can pass it (0 < depth <= inf), else 0."""
+    key is the depth's bit pattern when a fragment can pass it (0 < depth <= inf), else 0.
+    Every segment bound in ``bounds`` becomes unknown (``NO_WORD``)."""
     src = depth_bits[p0:p0 + n]
     for p in range(n):
         bits = src[p]
         ok = (bits > 0) & (bits <= INF_BITS)
         vis[p] = (np.uint64(bits) << WORD_SHIFT) if ok else np.uint64(0)
+    for s in range(bounds.shape[0]):
+        bounds[s] = NO_WORD
 
 
 @kernel
