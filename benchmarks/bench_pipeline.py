@@ -100,15 +100,14 @@ def test_threads(benchmark, case, threads):
     if threads > numba.config.NUMBA_NUM_THREADS:
         pytest.skip(f"only {numba.config.NUMBA_NUM_THREADS} thread(s) available")
     benchmark.group = f"threads: {case}"
-    before = numba.get_num_threads()
-    numba.set_num_threads(threads)
-    try:
-        if case.startswith("sphere"):
-            run(benchmark, sphere_pipe(), sphere(1_000_000), "phong", 8)
-        else:
-            run(benchmark, fill_pipe(), fill_mesh(), "phong", 15)
-    finally:
-        numba.set_num_threads(before)
+    if case.startswith("sphere"):
+        pipe = sphere_pipe()
+        pipe.threads = threads
+        run(benchmark, pipe, sphere(1_000_000), "phong", 8)
+    else:
+        pipe = fill_pipe()
+        pipe.threads = threads
+        run(benchmark, pipe, fill_mesh(), "phong", 15)
     benchmark.extra_info["threads"] = threads
 
 

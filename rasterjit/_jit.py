@@ -91,6 +91,22 @@ drop_stale_cache()
 _WORKQUEUE_LOCK = threading.Lock()
 
 
+@contextlib.contextmanager
+def thread_count(n):
+    """Run the parallel kernels called inside on ``n`` threads (None: Numba's current
+    setting, ``NUMBA_NUM_THREADS`` unless changed). Numba's setting is per Python thread, so
+    this does not affect other threads; it is restored on leaving."""
+    if n is None:
+        yield
+        return
+    before = numba.get_num_threads()
+    numba.set_num_threads(n)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
 def parallel_section():
     """A context for calling parallel kernels from any Python thread.
 

@@ -12,11 +12,12 @@ visible pixel once (visibility first, then shading).
 import time
 
 import numpy as np
+import numba
 from numba import get_num_threads
 
 from . import _validate as v
 from . import transforms
-from ._jit import parallel_section
+from ._jit import parallel_section, thread_count
 from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
@@ -38,11 +39,15 @@ class Pipeline:
     ``view`` and ``projection`` are 4x4 matrices (defaults: identity and ``ortho(-1, 1, -1,
     1, -1, 1)`` — OpenGL's initial state); ``lights`` a list of light objects; ``cull`` is
     "none" (default, as OpenGL), "back" or "front"; ``front_face`` "ccw" (default) or "cw";
-    ``depth_func`` one of OpenGL's names ("less" by default).
+    ``depth_func`` one of OpenGL's names ("less" by default). ``threads``: how many threads
+    draws use, 1 to ``NUMBA_NUM_THREADS`` (None, the default: Numba's current setting, which
+    is ``NUMBA_NUM_THREADS`` unless changed with ``numba.set_num_threads``); images are
+    bit-identical whatever the count.
     """
 
-    def __init__(self, width, height, background=(0.0, 0.0, 0.0)):
+    def __init__(self, width, height, background=(0.0, 0.0, 0.0), threads=None):
         self.framebuffer = Framebuffer(width, height, background)
+        self.threads = threads
         self.view = np.eye(4)
         self.projection = transforms.ortho(-1, 1, -1, 1, -1, 1)
         self.lights = []
@@ -85,6 +90,15 @@ class Pipeline:
         lights = list(lights)
         pack_lights(lights, np.eye(4))            # type-checks every light now
         self._lights = lights
+
+    @property
+    def threads(self):
+        return self._threads
+
+    @threads.setter
+    def threads(self, n):
+        self._threads = None if n is None else v.integer(
+            n, "threads", minimum=1, maximum=numba.config.NUMBA_NUM_THREADS)
 
     @property
     def cull(self):
@@ -149,7 +163,7 @@ class Pipeline:
             mesh = mesh.with_normals()
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         clock = _StageClock()
-        with parallel_section():
+        with parallel_section(), thread_count(self.threads):
             frame.vertex_stage()
             clock.lap("vertex")
             frame.setup_stage()
@@ -256,7 +270,7 @@ class _DrawState:
         # the light model the kernels read: scene ambient rgb, then two-sided 0/1
         self.light_model = np.append(self.ambient[:3], 1.0 if two_sided else 0.0)
         self.guard = guard_band(self.width, self.height)
-        self.threads = get_num_threads()
+        self.threads = pipe.threads or get_num_threads()
         self.chunks = 4 * self.threads
 
     def _buffer(self, name, shape, dtype=np.float64):

@@ -389,6 +389,31 @@ def test_output_is_bit_identical_for_one_and_two_threads():
     assert len(digests[0]) == 64 and digests[0] == digests[1]
 
 
+def test_threads_setting_gives_the_same_image():
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs NUMBA_NUM_THREADS >= 2")
+    images = []
+    for threads in (1, 2, None):
+        pipe = rj.Pipeline(160, 120, threads=threads)
+        pipe.view = rj.look_at((0.3, 0.2, 2.6), (0, 0, 0), (0, 1, 0))
+        pipe.projection = rj.perspective(45, 160 / 120, 0.5, 10)
+        pipe.lights = [rj.DirectionalLight((-1, -1, -1))]
+        before = numba.get_num_threads()
+        pipe.draw(rj.shapes.sphere_with_triangles(20_000, radius=1.2), shading="phong")
+        assert numba.get_num_threads() == before       # restored after the draw
+        images.append((pipe.color.copy(), pipe.depth.copy()))
+    for color, depth in images[1:]:
+        assert np.array_equal(color, images[0][0]) and np.array_equal(depth, images[0][1])
+    pipe = rj.Pipeline(8, 8)
+    with pytest.raises(ValueError, match="threads"):
+        pipe.threads = 0
+    with pytest.raises(ValueError, match="threads"):
+        rj.Pipeline(8, 8, threads=numba.config.NUMBA_NUM_THREADS + 1)
+    with pytest.raises(TypeError, match="threads"):
+        pipe.threads = 1.5
+
+
 def test_lambert_and_constant_variants_match_the_general_shading_kernels():
     # a black specular selects the Lambert kernel; a negligible one the general Phong kernel
     pipe = rj.Pipeline(96, 72)
