@@ -12,18 +12,19 @@ visible pixel once (visibility first, then shading).
 import time
 
 import numpy as np
+import numba
 from numba import get_num_threads
 
 from . import _validate as v
 from . import transforms
-from ._jit import parallel_section
+from ._jit import parallel_section, thread_count
 from .errors import InputError, InputTypeError
 from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
 from .kernels.blend import BLEND_MODES, BLEND_NONE
 from .kernels.fragment import MODULATE, TEXTURE_MODES
-from .kernels.raster import DEPTH_FUNCS
+from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
 from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
                             PHONG, PHONG_MODEL, SHADING_MODES, UNLIT, UNLIT_COLORS)
@@ -45,11 +46,15 @@ class Pipeline:
     ``view`` and ``projection`` are 4x4 matrices (defaults: identity and ``ortho(-1, 1, -1,
     1, -1, 1)`` — OpenGL's initial state); ``lights`` a list of light objects; ``cull`` is
     "none" (default, as OpenGL), "back" or "front"; ``front_face`` "ccw" (default) or "cw";
-    ``depth_func`` one of OpenGL's names ("less" by default).
+    ``depth_func`` one of OpenGL's names ("less" by default). ``threads``: how many threads
+    draws use, 1 to ``NUMBA_NUM_THREADS`` (None, the default: Numba's current setting, which
+    is ``NUMBA_NUM_THREADS`` unless changed with ``numba.set_num_threads``); images are
+    bit-identical whatever the count.
     """
 
-    def __init__(self, width, height, background=(0.0, 0.0, 0.0)):
+    def __init__(self, width, height, background=(0.0, 0.0, 0.0), threads=None):
         self.framebuffer = Framebuffer(width, height, background)
+        self.threads = threads
         self.view = np.eye(4)
         self.projection = transforms.ortho(-1, 1, -1, 1, -1, 1)
         self.lights = []
@@ -92,6 +97,15 @@ class Pipeline:
         lights = list(lights)
         pack_lights(lights, np.eye(4))            # type-checks every light now
         self._lights = lights
+
+    @property
+    def threads(self):
+        return self._threads
+
+    @threads.setter
+    def threads(self, n):
+        self._threads = None if n is None else v.integer(
+            n, "threads", minimum=1, maximum=numba.config.NUMBA_NUM_THREADS)
 
     @property
     def cull(self):
@@ -175,7 +189,7 @@ class Pipeline:
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         clock = _StageClock()
-        with parallel_section():
+        with parallel_section(), thread_count(self.threads):
             frame.vertex_stage()
             clock.lap("vertex")
             frame.setup_stage()
@@ -286,7 +300,7 @@ class _DrawState:
         # the light model the kernels read: scene ambient rgb, then two-sided 0/1
         self.light_model = np.append(self.ambient[:3], 1.0 if two_sided else 0.0)
         self.guard = guard_band(self.width, self.height)
-        self.threads = get_num_threads()
+        self.threads = pipe.threads or get_num_threads()
         self.chunks = 4 * self.threads
 
     def _buffer(self, name, shape, dtype=np.float64):
@@ -379,6 +393,14 @@ class _DrawState:
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
+        if func == DEPTH_LESS and depth_write:
+            vis = self._buffer("vis", (self.threads, BAND_ROWS * self.width + VIS_PAD),
+                               np.uint64)
+            n_segments = (self.width + SEGMENT - 1) // SEGMENT
+            bounds = self._buffer("bounds", (self.threads, BAND_ROWS * n_segments), np.uint64)
+            return parallel.raster_stage_less(self.items, self.band_start, *self.records,
+                                              depth.view(np.int32), self.ids, self.width,
+                                              self.height, vis, bounds)
         return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
                                      self.ids, self.width, self.height, func,
                                      bool(depth_write))

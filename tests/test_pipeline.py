@@ -63,6 +63,25 @@ def test_random_triangles_match_reference():
         assert (got >= 0).mean() > 0.2
 
 
+def test_wide_overlapping_triangles_match_reference():
+    # boxes wider than raster.WIDE_COLUMNS: runs are skipped per 64-column segment where an
+    # earlier, nearer triangle already covers the segment; slanted both ways in depth
+    rng = np.random.default_rng(22)
+    pipe = rj.Pipeline(300, 50, background=(0, 0, 0, 0))
+    pipe.projection = rj.perspective(40, 300 / 50, 0.5, 20)
+    depth = rng.uniform(3, 8, 10)
+    x = rng.uniform(-1.2, 1.2, (10, 3)) * depth[:, None] * 2
+    x[:, 0], x[:, 1] = -2 * depth * rng.uniform(0.3, 1, 10), 2 * depth * rng.uniform(0.3, 1, 10)
+    y = rng.uniform(-1.5, 1.5, (10, 3)) * depth[:, None] * 0.47
+    z = -depth[:, None] + rng.uniform(-1.5, 1.5, (10, 3))
+    tris = np.stack([x, y, z], axis=2)[np.argsort(depth)]   # nearest first: the later ones
+    clip = clip_coords(pipe, tris)                          # are mostly hidden
+    columns = (clip[:, :, 0] / clip[:, :, 3] + 1) / 2 * 300
+    assert (columns.max(1) - columns.min(1) > 130).all()
+    got = check_against_reference(pipe, tris)
+    assert (got >= 0).mean() > 0.5 and len(np.unique(got)) > 4
+
+
 def test_triangles_crossing_the_camera_plane_match_reference():
     rng = np.random.default_rng(21)
     pipe = perspective_pipe()
@@ -368,6 +387,31 @@ def test_output_is_bit_identical_for_one_and_two_threads():
         assert run.returncode == 0, run.stderr
         digests.append(run.stdout.strip())
     assert len(digests[0]) == 64 and digests[0] == digests[1]
+
+
+def test_threads_setting_gives_the_same_image():
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("needs NUMBA_NUM_THREADS >= 2")
+    images = []
+    for threads in (1, 2, None):
+        pipe = rj.Pipeline(160, 120, threads=threads)
+        pipe.view = rj.look_at((0.3, 0.2, 2.6), (0, 0, 0), (0, 1, 0))
+        pipe.projection = rj.perspective(45, 160 / 120, 0.5, 10)
+        pipe.lights = [rj.DirectionalLight((-1, -1, -1))]
+        before = numba.get_num_threads()
+        pipe.draw(rj.shapes.sphere_with_triangles(20_000, radius=1.2), shading="phong")
+        assert numba.get_num_threads() == before       # restored after the draw
+        images.append((pipe.color.copy(), pipe.depth.copy()))
+    for color, depth in images[1:]:
+        assert np.array_equal(color, images[0][0]) and np.array_equal(depth, images[0][1])
+    pipe = rj.Pipeline(8, 8)
+    with pytest.raises(ValueError, match="threads"):
+        pipe.threads = 0
+    with pytest.raises(ValueError, match="threads"):
+        rj.Pipeline(8, 8, threads=numba.config.NUMBA_NUM_THREADS + 1)
+    with pytest.raises(TypeError, match="threads"):
+        pipe.threads = 1.5
 
 
 def test_lambert_and_constant_variants_match_the_general_shading_kernels():

@@ -10,16 +10,38 @@ measured lessons):
   tested branch-free, the three biased edge values stepped by their x increments and
   or-ed together (a negative value sets the sign bit);
 * larger triangles: per row the exact run of covered columns is solved from the edge
-  functions (three integer divisions a row), and the inner loop over the run is straight
-  line code (depth ``z = z_row + zx·c``, compare, select) that LLVM vectorizes.
+  functions (``span_bound``: an estimate and an exact correction per edge and row; the
+  visibility-word kernels walk each edge's bound from row to row instead, ``edge_walk``),
+  and the inner loop over the run is straight line code (depth ``z = z_row + zx·c``,
+  compare, select) that LLVM vectorizes.
 
 Window depth is clamped to [0, 1] and compared in float32, as the depth buffer holds it.
 The shading pass (``shade``) later colours every pixel whose id this draw wrote.
 
 Depth functions use OpenGL's order (glDepthFunc): 0 never, 1 less, 2 equal, 3 lequal,
-4 greater, 5 notequal, 6 gequal, 7 always. "less" with depth writes, the common state, is
-its own kernel in which the function is a constant (llvmpipe-style variant selection);
-every other state runs the generic kernel.
+4 greater, 5 notequal, 6 gequal, 7 always. "less" with depth writes, the common state, has
+its own kernels (llvmpipe-style variant selection) working on visibility words; every other
+state runs the generic kernel on the depth and id buffers directly.
+
+Visibility words (DESIGN.md, measured lessons): for "less" with depth writes a band is
+first copied into a per-worker buffer of 64-bit words ``depth key << 32 | (id + 1)``, where
+the key is the float32 bit pattern of the stored depth (non-negative floats order like
+their bits; a stored depth no fragment can pass — zero, negative, NaN — gets key 0) and
+id + 1 is 0 for "not drawn by this draw". A fragment is then one unsigned ``min``: it wins
+exactly when its depth is less, and a tie keeps the earlier fragment because records come
+in submission order (a later face has a larger id; a tie with an earlier draw keeps id 0).
+No branch and no select on the store, so the loops compile to SIMD code; the tiny path
+tests its rows in fixed groups of 4 lanes (the buffer has ``VIS_PAD`` spare words).
+Afterwards the words go back to the depth buffer (where this draw won) and the id buffer.
+The values are those of the generic kernel bit for bit: the same depth arithmetic, the
+same comparison.
+
+Wide triangles (box at least ``WIDE_COLUMNS`` wide) also keep, per 64-column segment of
+each row, an upper bound of the words there (one level of a hierarchical z-buffer, Greene,
+Kass & Miller 1993): unknown (``NO_WORD``) after packing, the exact maximum once a run has
+covered the whole segment, and only ever too large afterwards (words only decrease). A
+run's part in a segment whose smallest word is not below the bound cannot pass anywhere
+there and is skipped: the occluded parts of large triangles cost one compare per segment.
 """
 import math
 
@@ -31,6 +53,15 @@ from .interp import HALF, SUBPIXEL
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
 DEPTH_LESS = 1
 TINY_COLUMNS = 8
+VIS_PAD = 8                                 # words past a band buffer's rows (tiny lanes)
+SEGMENT_SHIFT = 6                           # row segments of 64 columns carry a word bound
+SEGMENT = 1 << SEGMENT_SHIFT
+WIDE_COLUMNS = 2 * SEGMENT                  # boxes at least this wide test the bounds
+NO_WORD = np.uint64(0xFFFFFFFFFFFFFFFF)     # a lane that covers nothing
+ONE_BITS = np.int32(0x3F800000)             # float32 1.0
+INF_BITS = np.int32(0x7F800000)             # float32 +inf
+WORD_SHIFT = np.uint64(32)
+LOW_MASK = np.uint64(0xFFFFFFFF)
 
 
 @inline_kernel
@@ -154,6 +185,22 @@ def raster_spans(row0, row1, c0, c1, e, za, zx, zy, face, depth, ids, width, dep
 
 
 @inline_kernel
+def record_edges(k, rec_fx, rec_fy):
+    """The nine edge coefficients (a, b, k per edge, ``edge_coefficients``) of record ``k``:
+    edges 0 → 1, 1 → 2, 2 → 0."""
+    x0 = np.int64(rec_fx[k, 0])
+    x1 = np.int64(rec_fx[k, 1])
+    x2 = np.int64(rec_fx[k, 2])
+    y0 = np.int64(rec_fy[k, 0])
+    y1 = np.int64(rec_fy[k, 1])
+    y2 = np.int64(rec_fy[k, 2])
+    a0, b0, k0 = edge_coefficients(x0, y0, x1, y1)
+    a1, b1, k1 = edge_coefficients(x1, y1, x2, y2)
+    a2, b2, k2 = edge_coefficients(x2, y2, x0, y0)
+    return a0, b0, k0, a1, b1, k1, a2, b2, k2
+
+
+@inline_kernel
 def raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
                      rec_box, depth, ids, width, depth_func, depth_write, e):
     """Rasterize records ``items[i0:i1]`` into rows ``row_min..row_max``; ``e`` (9,) int64
@@ -161,15 +208,7 @@ def raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
     passed = 0
     for i in range(i0, i1):
         k = items[i]
-        x0 = np.int64(rec_fx[k, 0])
-        x1 = np.int64(rec_fx[k, 1])
-        x2 = np.int64(rec_fx[k, 2])
-        y0 = np.int64(rec_fy[k, 0])
-        y1 = np.int64(rec_fy[k, 1])
-        y2 = np.int64(rec_fy[k, 2])
-        e[0], e[1], e[2] = edge_coefficients(x0, y0, x1, y1)
-        e[3], e[4], e[5] = edge_coefficients(x1, y1, x2, y2)
-        e[6], e[7], e[8] = edge_coefficients(x2, y2, x0, y0)
+        e[0], e[1], e[2], e[3], e[4], e[5], e[6], e[7], e[8] = record_edges(k, rec_fx, rec_fy)
         c0 = rec_box[k, 0]
         c1 = rec_box[k, 1]
         r0 = max(row_min, rec_box[k, 2])
@@ -188,18 +227,245 @@ def raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
 
 
 @kernel
-def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                     rec_box, depth, ids, width, e):
+def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
+                        rec_box, depth, ids, width, depth_func, depth_write, e):
     """Rasterize records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat
-    ``depth`` (float32) and ``ids`` (int32) buffers with depth test "less" and depth
-    writes on. Returns fragments that passed."""
+    ``depth`` (float32) and ``ids`` (int32) buffers with any depth function and depth-write
+    state. ``e`` (9,) int64 is scratch. Returns fragments that passed."""
     return raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                            rec_box, depth, ids, width, DEPTH_LESS, True, e)
+                            rec_box, depth, ids, width, depth_func, depth_write, e)
+
+
+# --- "less" with depth writes: visibility words ------------------------------------------
+@inline_kernel
+def depth_word(z, idp1):
+    """The visibility word of a fragment at window depth ``z`` (float64, unclamped) of the
+    face with id + 1 = ``idp1``: float32 bits of z clamped to [0, 1], shifted up, or-ed with
+    idp1. Rounding to float32 first and clamping the bits is the same as clamping first
+    (rounding is monotonic; 0 and 1 are exact), and integer min/max are branch-free."""
+    bits = np.float32(z).view(np.int32)
+    bits = min(max(bits, np.int32(0)), ONE_BITS)
+    return (np.uint64(bits) << WORD_SHIFT) | idp1
+
+
+@inline_kernel
+def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
+               vis, width, row_min):
+    """``raster_tiny`` on visibility words: each row of the box as lanes c0..c0 + n - 1 with
+    n the box width rounded up to 4 (the lanes past c1 cover nothing: they rewrite their
+    word unchanged), so every row is whole vector steps. Returns fragments that passed."""
+    passed = 0
+    w = c1 - c0 + 1
+    n = (w + 3) & ~3
+    step0 = a0 * SUBPIXEL
+    step1 = a1 * SUBPIXEL
+    step2 = a2 * SUBPIXEL
+    px0 = np.int64(c0) * SUBPIXEL + HALF
+    for r in range(row0, row1 + 1):
+        py = np.int64(r) * SUBPIXEL + HALF
+        e0 = a0 * px0 + b0 * py + k0
+        e1 = a1 * px0 + b1 * py + k1
+        e2 = a2 * px0 + b2 * py + k2
+        zrow = za + zx * (c0 + 0.5) + zy * (r + 0.5)
+        base = (r - row_min) * width + c0
+        row = vis[base:base + n]
+        for i in range(n):
+            inside = ((e0 + step0 * i) | (e1 + step1 * i) | (e2 + step2 * i)) >= 0
+            word = depth_word(zrow + zx * i, idp1)
+            new = word if inside & (i < w) else NO_WORD
+            old = row[i]
+            passed += new < old
+            row[i] = min(new, old)
+    return passed
+
+
+@inline_kernel
+def edge_walk(a, b, kr):
+    """Where the edge ``a·(256c + 128) + kr ≥ 0`` (``kr`` its row constant, ``b`` its y
+    coefficient) bounds the columns c of a row, and how that bound moves from row to row,
+    exactly, in integers (Bresenham's stepping: no division per row). Returns
+    (q, e, dq, rem, s, turn): for a > 0, q is the smallest column inside, for a < 0 the
+    largest, and e = the edge value at q, in [0, s) with s = 256|a|; one row down,
+    ``e += rem; q += dq`` and then, where e >= s, ``e -= s; q += turn``. For a = 0 the edge
+    does not depend on c: e = kr (the row is inside when e >= 0) and rem = 256b; s = 2**62
+    is never reached."""
+    if a == 0:
+        return np.int64(0), kr, np.int64(0), SUBPIXEL * b, np.int64(1) << 62, np.int64(0)
+    s = SUBPIXEL * abs(a)
+    q = np.int64(math.floor((-kr - HALF * a) / (SUBPIXEL * a)))     # then made exact
+    step = SUBPIXEL * b
+    if a > 0:
+        while a * (SUBPIXEL * q + HALF) + kr < 0:
+            q += 1
+        while a * (SUBPIXEL * (q - 1) + HALF) + kr >= 0:
+            q -= 1
+        d = step // s                              # 256b = s·d + rem, rem in [0, s)
+        return q, a * (SUBPIXEL * q + HALF) + kr, -d, step - s * d, s, np.int64(-1)
+    while a * (SUBPIXEL * q + HALF) + kr < 0:
+        q -= 1
+    while a * (SUBPIXEL * (q + 1) + HALF) + kr >= 0:
+        q += 1
+    d = step // s
+    return q, a * (SUBPIXEL * q + HALF) + kr, d, step - s * d, s, np.int64(1)
+
+
+@inline_kernel
+def edge_step(q, e, dq, rem, s, turn):
+    """``edge_walk``'s bound one row down: returns (q, e)."""
+    e += rem
+    q += dq
+    over = e >= s
+    return (q + turn if over else q), (e - s if over else e)
+
+
+@inline_kernel
+def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
+               vis, width, row_min):
+    """``raster_spans`` on visibility words: the same covered run [lo, hi] of each row (the
+    columns of [c0, c1] that the three ``span_bound`` calls would leave, found by walking
+    each edge's bound from row to row: ``edge_walk``), the same depth steps from lo, and the
+    run done in whole steps of 4 lanes (lanes past hi cover nothing). Returns fragments that
+    passed."""
+    passed = 0
+    py = np.int64(row0) * SUBPIXEL + HALF
+    q0, e0, d0, m0, s0, t0 = edge_walk(a0, b0, b0 * py + k0)
+    q1, e1, d1, m1, s1, t1 = edge_walk(a1, b1, b1 * py + k1)
+    q2, e2, d2, m2, s2, t2 = edge_walk(a2, b2, b2 * py + k2)
+    first = np.int64(c0)
+    last = np.int64(c1)
+    for r in range(row0, row1 + 1):
+        lo = max(first, q0 if a0 > 0 else first, q1 if a1 > 0 else first,
+                 q2 if a2 > 0 else first)
+        hi = min(last, q0 if a0 < 0 else last, q1 if a1 < 0 else last, q2 if a2 < 0 else last)
+        flat_out = (a0 == 0) & (e0 < 0) | (a1 == 0) & (e1 < 0) | (a2 == 0) & (e2 < 0)
+        if lo <= hi and not flat_out:
+            zrow = za + zx * (lo + 0.5) + zy * (r + 0.5)
+            n = hi - lo + 1
+            lanes = (n + 3) & ~3
+            base = (r - row_min) * width + lo
+            row = vis[base:base + lanes]
+            for i in range(lanes):
+                new = depth_word(zrow + zx * i, idp1) if i < n else NO_WORD
+                old = row[i]
+                passed += new < old
+                row[i] = min(new, old)
+        q0, e0 = edge_step(q0, e0, d0, m0, s0, t0)
+        q1, e1 = edge_step(q1, e1, d1, m1, s1, t1)
+        q2, e2 = edge_step(q2, e2, d2, m2, s2, t2)
+    return passed
+
+
+@inline_kernel
+def run_words(row, i0, n, zrow, zx, idp1):
+    """Lanes ``i0..i0+n-1`` of a run starting at ``row[0]`` (depth ``zrow + zx·i`` at lane i),
+    in whole steps of 4 lanes. Returns (fragments that passed, largest word left there)."""
+    passed = 0
+    top = np.uint64(0)
+    lanes = (n + 3) & ~3
+    run = row[i0:i0 + lanes]
+    for i in range(lanes):
+        new = depth_word(zrow + zx * (i0 + i), idp1) if i < n else NO_WORD
+        old = run[i]
+        passed += new < old
+        word = min(new, old)
+        run[i] = word
+        top = max(top, word)
+    return passed, top
 
 
 @kernel
-def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                        rec_box, depth, ids, width, depth_func, depth_write, e):
-    """``raster_band_less`` for any depth function and depth-write state."""
-    return raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                            rec_box, depth, ids, width, depth_func, depth_write, e)
+def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1, vis,
+               width, row_min, bounds, n_segments):
+    """``span_words`` for a wide triangle, segment by segment of each run, skipping the
+    segments its words cannot pass (``bounds``: the segment bounds of the band's rows, row
+    by row, ``n_segments`` a row). Returns fragments that passed."""
+    passed = 0
+    py = np.int64(row0) * SUBPIXEL + HALF
+    q0, e0, d0, m0, s0, t0 = edge_walk(a0, b0, b0 * py + k0)
+    q1, e1, d1, m1, s1, t1 = edge_walk(a1, b1, b1 * py + k1)
+    q2, e2, d2, m2, s2, t2 = edge_walk(a2, b2, b2 * py + k2)
+    first = np.int64(c0)
+    last = np.int64(c1)
+    for r in range(row0, row1 + 1):
+        lo = max(first, q0 if a0 > 0 else first, q1 if a1 > 0 else first,
+                 q2 if a2 > 0 else first)
+        hi = min(last, q0 if a0 < 0 else last, q1 if a1 < 0 else last, q2 if a2 < 0 else last)
+        flat_out = (a0 == 0) & (e0 < 0) | (a1 == 0) & (e1 < 0) | (a2 == 0) & (e2 < 0)
+        if lo <= hi and not flat_out:
+            zrow = za + zx * (lo + 0.5) + zy * (r + 0.5)
+            base = (r - row_min) * width + lo
+            row = vis[base:base + hi - lo + 4]
+            row_bounds = bounds[(r - row_min) * n_segments:(r - row_min + 1) * n_segments]
+            for seg in range(lo >> SEGMENT_SHIFT, (hi >> SEGMENT_SHIFT) + 1):
+                start = max(lo, seg << SEGMENT_SHIFT)
+                end = min(hi, ((seg + 1) << SEGMENT_SHIFT) - 1)
+                nearest = zrow + zx * ((start if zx >= 0.0 else end) - lo)  # z is monotonic
+                if depth_word(nearest, idp1) >= row_bounds[seg]:
+                    continue
+                p, top = run_words(row, start - lo, end - start + 1, zrow, zx, idp1)
+                passed += p
+                if end - start == SEGMENT - 1:
+                    row_bounds[seg] = top
+        q0, e0 = edge_step(q0, e0, d0, m0, s0, t0)
+        q1, e1 = edge_step(q1, e1, d1, m1, s1, t1)
+        q2, e2 = edge_step(q2, e2, d2, m2, s2, t2)
+    return passed
+
+
+@kernel
+def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
+                     rec_box, vis, width, bounds, n_segments):
+    """Rasterize records ``items[i0:i1]`` into the visibility words ``vis`` of rows
+    ``row_min..row_max`` (row-major from ``row_min``; ``pack_words`` filled them and their
+    segment ``bounds``) with depth test "less" and depth writes on. Returns fragments that
+    passed."""
+    passed = 0
+    for i in range(i0, i1):
+        k = items[i]
+        a0, b0, k0, a1, b1, k1, a2, b2, k2 = record_edges(k, rec_fx, rec_fy)
+        c0 = rec_box[k, 0]
+        c1 = rec_box[k, 1]
+        r0 = max(row_min, rec_box[k, 2])
+        r1 = min(row_max, rec_box[k, 3])
+        idp1 = np.uint64(rec_face[k] + 1)
+        za = rec_z[k, 0]
+        zx = rec_z[k, 1]
+        zy = rec_z[k, 2]
+        if c1 - c0 < TINY_COLUMNS:
+            passed += tiny_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
+                                 zy, idp1, vis, width, row_min)
+        elif c1 - c0 < WIDE_COLUMNS:
+            passed += span_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
+                                 zy, idp1, vis, width, row_min)
+        else:
+            passed += wide_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
+                                 zy, idp1, vis, width, row_min, bounds, n_segments)
+    return passed
+
+
+@kernel
+def pack_words(depth_bits, p0, n, vis, bounds):
+    """Visibility words of the depth buffer's pixels ``p0..p0+n-1`` (``depth_bits``: the
+    float32 depth buffer viewed as int32) into ``vis[:n]``: key << 32 with id + 1 = 0; the
+    key is the depth's bit pattern when a fragment can pass it (0 < depth <= inf), else 0.
+    Every segment bound in ``bounds`` becomes unknown (``NO_WORD``)."""
+    src = depth_bits[p0:p0 + n]
+    for p in range(n):
+        bits = src[p]
+        ok = (bits > 0) & (bits <= INF_BITS)
+        vis[p] = (np.uint64(bits) << WORD_SHIFT) if ok else np.uint64(0)
+    for s in range(bounds.shape[0]):
+        bounds[s] = NO_WORD
+
+
+@kernel
+def unpack_words(vis, p0, n, depth_bits, ids):
+    """Back from ``vis[:n]`` to pixels ``p0..p0+n-1``: the id (-1 where this draw drew
+    nothing) and, where it drew, the depth."""
+    dst = depth_bits[p0:p0 + n]
+    out = ids[p0:p0 + n]
+    for p in range(n):
+        word = vis[p]
+        idp1 = np.int32(word & LOW_MASK)
+        out[p] = idp1 - 1
+        dst[p] = np.int32(word >> WORD_SHIFT) if idp1 != 0 else dst[p]
