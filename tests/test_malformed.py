@@ -44,14 +44,24 @@ def read(path):
     return rj.load_mesh(path)
 
 
-@pytest.fixture(scope="module", autouse=True)
-def loaded_kernels():
-    """Load every reader's compiled kernels once, so timings below measure parsing."""
+@pytest.fixture(scope="module")
+def mesh_kernels():
+    """Load (or, with a cold cache, compile) the readers' kernels once, so that the timings
+    below measure reading."""
     for name in ("ply_crlf.ply", "obj_crlf.obj", "off_bom.off", "stl_crlf.stl"):
-        rj.load_mesh(os.path.join(corpus.QUIRKS, name))
+        read(os.path.join(corpus.QUIRKS, name))
     for name in ("ply_le_index_variable_past_end.ply", "ply_ascii_truncated.ply"):
         with pytest.raises(rj.MeshFileError):
-            rj.load_mesh(os.path.join(corpus.MALFORMED, name))
+            read(os.path.join(corpus.MALFORMED, name))
+
+
+@pytest.fixture(scope="module")
+def scene_kernels(mesh_kernels):
+    """The same for scenes: the pipeline's kernels and the 2-D kernels their layers use."""
+    read(os.path.join(corpus.QUIRKS, "scene_crlf.toml"))
+    image = np.zeros((4, 4, 4), np.float32)
+    rj.draw.lines(image, [[0, 0, 3, 3]], 1.0)
+    rj.draw.fill_polygon(image, [[0, 0], [3, 0], [0, 3]], 1.0)
 
 
 def test_corpus_matches_its_generator():
@@ -74,8 +84,7 @@ def test_corpus_covers_every_reader():
     assert any(n.startswith("stl_ascii") for n, _, _ in MALFORMED)
 
 
-@pytest.mark.parametrize("name,data,pattern", MALFORMED, ids=[c[0] for c in MALFORMED])
-def test_malformed_file_is_refused_clearly(name, data, pattern):
+def check_refused(name, data, pattern):
     path = os.path.join(corpus.MALFORMED, name)
     error = rj.SceneError if name.endswith(".toml") else rj.MeshFileError
     tracemalloc.start()
@@ -101,20 +110,39 @@ def test_malformed_file_is_refused_clearly(name, data, pattern):
     assert peak < FIXED_BYTES + 64 * len(data), f"{peak} bytes traced for {len(data)} bytes"
 
 
+MESHES = [case for case in MALFORMED if not case[0].endswith(".toml")]
+SCENES = [case for case in MALFORMED if case[0].endswith(".toml")]
+
+
+@pytest.mark.parametrize("name,data,pattern", MESHES, ids=[c[0] for c in MESHES])
+def test_malformed_mesh_file_is_refused_clearly(name, data, pattern, mesh_kernels):
+    check_refused(name, data, pattern)
+
+
+@pytest.mark.parametrize("name,data,pattern", SCENES, ids=[c[0] for c in SCENES])
+def test_malformed_scene_file_is_refused_clearly(name, data, pattern, scene_kernels):
+    check_refused(name, data, pattern)
+
+
 SQUARE = np.array(corpus.SQUARE, np.float32)
 
 
-@pytest.mark.parametrize("name,data,shape", QUIRKS, ids=[c[0] for c in QUIRKS])
-def test_quirk_loads(name, data, shape):
-    path = os.path.join(corpus.QUIRKS, name)
-    if name.endswith(".toml"):
-        plain = parse_scene(tomllib.loads(corpus.SCENE), "plain")
-        np.testing.assert_array_equal(read(path), render_scene(plain))
-        return
-    mesh = read(path)
+MESH_QUIRKS = [case for case in QUIRKS if not case[0].endswith(".toml")]
+SCENE_QUIRKS = [case for case in QUIRKS if case[0].endswith(".toml")]
+
+
+@pytest.mark.parametrize("name,data,shape", MESH_QUIRKS, ids=[c[0] for c in MESH_QUIRKS])
+def test_mesh_quirk_loads(name, data, shape):
+    mesh = read(os.path.join(corpus.QUIRKS, name))
     assert (mesh.n_vertices, mesh.n_faces) == shape
     np.testing.assert_array_equal(mesh.vertices, SQUARE)
     np.testing.assert_array_equal(mesh.faces, corpus.TRIS)
+
+
+@pytest.mark.parametrize("name", [c[0] for c in SCENE_QUIRKS])
+def test_scene_quirk_renders_as_the_plain_scene(name):
+    plain = parse_scene(tomllib.loads(corpus.SCENE), "plain")
+    np.testing.assert_array_equal(read(os.path.join(corpus.QUIRKS, name)), render_scene(plain))
 
 
 def test_huge_header_without_end(tmp_path):

@@ -30,8 +30,9 @@ against invariants.
 Every 2-D kernel writes into an image that is a window of a larger buffer whose margins
 hold a sentinel: a write outside the image would change the margins.
 
-Set RASTERJIT_HYPOTHESIS_SCALE=10 for a longer search; the default keeps the file under
-half a minute. Examples are derandomized, so a run is reproducible.
+Set RASTERJIT_HYPOTHESIS_SCALE=10 for a longer, random search; at the default of 1 (or
+less) the file takes under half a minute and the examples are derandomized, so a run is
+reproducible.
 """
 import os
 
@@ -51,7 +52,7 @@ SCALE = float(os.environ.get("RASTERJIT_HYPOTHESIS_SCALE", "1"))
 
 def examples(n):
     """Hypothesis settings for about ``n`` examples (times the scale), no deadline."""
-    return settings(max_examples=max(1, int(n * SCALE)), deadline=None, derandomize=SCALE == 1,
+    return settings(max_examples=max(1, int(n * SCALE)), deadline=None, derandomize=SCALE <= 1,
                     database=None)
 
 
