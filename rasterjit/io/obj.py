@@ -15,6 +15,7 @@ from . import _text
 from .meshes import MeshFileError, build_mesh, fan_triangles
 
 MISSING = np.iinfo(np.int64).min
+HUGE_INDEX = 10 ** 18         # no file has that many elements; np.fromstring clamps beyond
 
 
 def read(path, data):
@@ -102,8 +103,8 @@ def _corners(path, text, f_lines, defined):
                             f"{text.line_text(i)!r}", path=path, line=i + 1)
     start_at = np.flatnonzero(starts)
     n_tok = int(counts.sum())
+    _check_signs(path, text, f_lines, sub)
     slash = sub == ord("/")
-    _check_corner_bytes(path, text, f_lines, sub, slash)
     slash_at = np.flatnonzero(slash)
     n_slash = np.bincount(np.searchsorted(start_at, slash_at, "right") - 1, minlength=n_tok)
     double = slash_at[:-1][np.diff(slash_at) == 1]
@@ -117,6 +118,11 @@ def _corners(path, text, f_lines, defined):
     bad = ~np.isin(form, (0, 2, 4, 5))
     if nums is None or nums.size != n_num.sum() or bad.any():
         _bad_face(path, text, f_lines, face_of, bad)
+    if nums.size and (nums.max() >= HUGE_INDEX or nums.min() <= -HUGE_INDEX):
+        k = np.flatnonzero(np.abs(nums) >= HUGE_INDEX)[0]        # (int64 clamps beyond)
+        i = f_lines[face_of[np.searchsorted(np.cumsum(n_num), k, side="right")]]
+        raise MeshFileError(f"{path}, line {i + 1}: an index too large for any file: "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     offset = np.cumsum(n_num) - n_num
     v = nums[offset]
     vt = np.where((form == 2) | (form == 4), nums[np.minimum(offset + 1, nums.size - 1)], 0)
@@ -140,29 +146,21 @@ def _corners(path, text, f_lines, defined):
     return out, counts
 
 
-def _check_corner_bytes(path, text, f_lines, sub, slash):
-    """Refuse face corners that are not (optionally signed) decimal integers of at most 18
-    digits between slashes: ``np.fromstring`` would read a lone sign as 0 or join it to the
-    next number, and clamp longer numbers to the int64 limit."""
-    digit = (sub >= ord("0")) & (sub <= ord("9"))
-    sign = (sub == ord("-")) | (sub == ord("+"))
-    sep = slash | (sub == _text.SPACE) | (sub == _text.NEWLINE)
-    bad = ~(digit | sign | sep)
-    bad[:-1] |= sign[:-1] & ~digit[1:]                  # a sign must precede a digit
-    bad[-1] |= sign[-1]
-    bad[1:] |= sign[1:] & ~sep[:-1]                     # ... and follow a separator
-    sep_at = np.flatnonzero(sep)
-    long_run = np.flatnonzero(np.diff(sep_at) > 19)     # a part of 19+ characters
-    first = np.flatnonzero(bad)
-    if not first.size and not long_run.size:
+def _check_signs(path, text, f_lines, sub):
+    """Refuse a sign not between a separator and a digit: ``np.fromstring`` would read a
+    lone '-' or '+' as 0, or join it to the number after the blank."""
+    signs = np.flatnonzero((sub == ord("-")) | (sub == ord("+")))
+    if not signs.size:
         return
-    at = min(first[0] if first.size else sub.size, sep_at[long_run[0]] + 1 if long_run.size
-             else sub.size)
-    i = f_lines[np.searchsorted(np.flatnonzero(sub == _text.NEWLINE), at)]
-    problem = ("an index too large for any file" if long_run.size and at == sep_at[long_run[0]] + 1
-               else "malformed face corner (expected v, v/vt, v//vn or v/vt/vn integers)")
-    raise MeshFileError(f"{path}, line {i + 1}: {problem}: {text.line_text(i)!r}",
-                        path=path, line=i + 1)
+    after = sub[np.minimum(signs + 1, sub.size - 1)]
+    before = sub[signs - 1]                     # sub starts with the blank after "f"
+    ok = (after >= ord("0")) & (after <= ord("9")) & (signs + 1 < sub.size) & (
+        (before == _text.SPACE) | (before == _text.NEWLINE) | (before == ord("/")))
+    if not ok.all():
+        i = f_lines[np.searchsorted(np.flatnonzero(sub == _text.NEWLINE), signs[~ok][0])]
+        raise MeshFileError(f"{path}, line {i + 1}: malformed face corner (expected v, v/vt, "
+                            f"v//vn or v/vt/vn integers): {text.line_text(i)!r}",
+                            path=path, line=i + 1)
 
 
 def _bad_face(path, text, f_lines, face_of, bad):
