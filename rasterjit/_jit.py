@@ -38,7 +38,10 @@ def inline_kernel(fn):
     """Compile ``fn`` as a small helper inlined into its callers at Numba's IR level.
 
     For per-pixel helpers that take arrays: an out-of-line call passes every array as a
-    reference-counted struct (20–40 ns a call, more than the work of a pixel).
+    reference-counted struct (20–40 ns a call, more than the work of a pixel). A helper of
+    scalars only is better a plain :func:`kernel`: LLVM inlines it where it is small, and
+    it is compiled once rather than typed again at every call site (inlining the raster's
+    scalar helpers at Numba's level doubled its compile time for no speed).
     """
     return njit(inline="always", **JIT_FLAGS)(fn)
 

@@ -13,13 +13,13 @@ for p = (x, y, z, w):
 Clipping is Sutherland–Hodgman (Sutherland & Hodgman 1974; Blinn & Newell 1978 for the
 homogeneous form), one plane at a time, into small caller-provided scratch polygons.
 """
-from .._jit import inline_kernel, kernel
+from .._jit import kernel
 
 N_CLIP_PLANES = 6          # near, far, guard band left/right/bottom/top
 MAX_POLY = 3 + N_CLIP_PLANES
 
 
-@inline_kernel
+@kernel
 def plane_distance(plane, guard, x, y, z, w):
     """Signed distance of (x, y, z, w) to clip plane ``plane`` (0..5); inside when >= 0."""
     if plane == 0:
@@ -35,7 +35,7 @@ def plane_distance(plane, guard, x, y, z, w):
     return guard * w - y
 
 
-@inline_kernel
+@kernel
 def outcode(guard, x, y, z, w):
     """Bits 0..5: outside clip plane i. Bits 6..9: outside the viewport left/right/bottom/top
     (for rejection only). A non-finite coordinate is outside everything."""

@@ -237,7 +237,7 @@ def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_f
 
 
 # --- "less" with depth writes: visibility words ------------------------------------------
-@inline_kernel
+@kernel
 def depth_word(z, idp1):
     """The visibility word of a fragment at window depth ``z`` (float64, unclamped) of the
     face with id + 1 = ``idp1``: float32 bits of z clamped to [0, 1], shifted up, or-ed with
@@ -279,7 +279,7 @@ def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
     return passed
 
 
-@inline_kernel
+@kernel
 def edge_walk(a, b, kr):
     """Where the edge ``a·(256c + 128) + kr ≥ 0`` (``kr`` its row constant, ``b`` its y
     coefficient) bounds the columns c of a row, and how that bound moves from row to row,
@@ -309,7 +309,7 @@ def edge_walk(a, b, kr):
     return q, a * (SUBPIXEL * q + HALF) + kr, d, step - s * d, s, np.int64(1)
 
 
-@inline_kernel
+@kernel
 def edge_step(q, e, dq, rem, s, turn):
     """``edge_walk``'s bound one row down: returns (q, e)."""
     e += rem

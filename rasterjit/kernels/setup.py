@@ -38,7 +38,7 @@ NOTHING = -1
 CLIPPED = -2
 
 
-@inline_kernel
+@kernel
 def window_point(x, y, z, w, width, height):
     """Perspective divide and viewport transform of clip point (x, y, z, w): (x, y, z_w)
     in pixels and window depth."""
@@ -80,7 +80,8 @@ def setup_triangle(fx0, fy0, z0, fx1, fy1, z1, fx2, fy2, z2, width, height, cull
     rec_fy[k, 0] = fy0
     rec_fy[k, 1] = fy1
     rec_fy[k, 2] = fy2
-    depth_plane(fx0, fy0, fx1, fy1, fx2, fy2, z0, z1, z2, area2, k, rec_z)
+    rec_z[k, 0], rec_z[k, 1], rec_z[k, 2] = depth_plane(fx0, fy0, fx1, fy1, fx2, fy2, z0, z1, z2,
+                                                       area2)
     rec_box[k, 0] = c0
     rec_box[k, 1] = c1
     rec_box[k, 2] = r0
@@ -91,11 +92,10 @@ def setup_triangle(fx0, fy0, z0, fx1, fy1, z1, fx2, fy2, z2, width, height, cull
     return 1
 
 
-@inline_kernel
-def depth_plane(fx0, fy0, fx1, fy1, fx2, fy2, z0, z1, z2, area2, k, rec_z):
+@kernel
+def depth_plane(fx0, fy0, fx1, fy1, fx2, fy2, z0, z1, z2, area2):
     """Window depth as a plane over pixel positions through the snapped vertices:
-    ``rec_z[k] = (za, zx, zy)`` with z = za + zx·px + zy·py (screen-linear, as OpenGL
-    requires of z_w)."""
+    (za, zx, zy) with z = za + zx·px + zy·py (screen-linear, as OpenGL requires of z_w)."""
     x0 = fx0 / SUBPIXEL
     y0 = fy0 / SUBPIXEL
     x1 = fx1 / SUBPIXEL
@@ -107,9 +107,7 @@ def depth_plane(fx0, fy0, fx1, fy1, fx2, fy2, z0, z1, z2, area2, k, rec_z):
     d2 = z2 - z0
     zx = ((y0 - y2) * d1 + (y1 - y0) * d2) / area
     zy = (-(x0 - x2) * d1 - (x1 - x0) * d2) / area
-    rec_z[k, 0] = z0 - zx * x0 - zy * y0
-    rec_z[k, 1] = zx
-    rec_z[k, 2] = zy
+    return z0 - zx * x0 - zy * y0, zx, zy
 
 
 @inline_kernel
