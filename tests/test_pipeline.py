@@ -82,6 +82,17 @@ def test_wide_overlapping_triangles_match_reference():
     assert (got >= 0).mean() > 0.5 and len(np.unique(got)) > 4
 
 
+@pytest.mark.parametrize("size", [(1, 1), (2, 5), (3, 1), (7, 9), (65, 3)])
+def test_narrow_and_tiny_framebuffers_match_reference(size):
+    # rows narrower than the raster's 4-lane steps: lanes past a row's end must change nothing
+    w, h = size
+    rng = np.random.default_rng(w * 100 + h)
+    pipe = rj.Pipeline(w, h, background=(0, 0, 0, 0))
+    pipe.projection = rj.perspective(60, w / h, 0.5, 20)
+    for trial in range(3):
+        check_against_reference(pipe, rng.uniform([-4, -3, -12], [4, 3, -1], size=(15, 3, 3)))
+
+
 def test_triangles_crossing_the_camera_plane_match_reference():
     rng = np.random.default_rng(21)
     pipe = perspective_pipe()
