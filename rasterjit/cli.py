@@ -16,6 +16,7 @@ import sys
 import time
 
 from . import __version__
+from .errors import RasterjitError
 
 
 def _parser():
@@ -70,7 +71,6 @@ class _UsageError(ValueError):
 
 def main(argv=None):
     args = _parser().parse_args(argv)
-    from .io import MeshFormatError, SceneError
     try:
         for name in ("width", "height", "frames", "rounds"):
             value = getattr(args, name, None)
@@ -78,8 +78,7 @@ def main(argv=None):
                 raise _UsageError(f"--{name} must be >= 1, got {value}")
         start = time.perf_counter()
         message = COMMANDS[args.command](args)
-    except (SceneError, MeshFormatError, _UsageError, FileNotFoundError, OSError,
-            ValueError) as exc:
+    except (RasterjitError, OSError, ValueError) as exc:
         print(f"rasterjit: error: {exc}", file=sys.stderr)
         return 2
     if message and not getattr(args, "quiet", False):
@@ -102,13 +101,14 @@ def _wire_color(args):
 
 
 def _view(args):
-    from . import load_mesh, views
+    from . import load_parts, views
     from .io import save_image
-    mesh = load_mesh(args.mesh)
-    pipe = views.render_view(mesh, args.width or 800, args.height or 600,
+    parts = load_parts(args.mesh)
+    pipe = views.render_view(parts, args.width or 800, args.height or 600,
                              wireframe=_wire_color(args))
     save_image(args.output, pipe.to_array())
-    return f"wrote {args.output} ({pipe.width}x{pipe.height}, {mesh.n_faces} triangles) in {{seconds:.2f}} s"
+    triangles = sum(mesh.n_faces for mesh, _ in parts)
+    return f"wrote {args.output} ({pipe.width}x{pipe.height}, {triangles} triangles) in {{seconds:.2f}} s"
 
 
 def _turntable(args):
@@ -125,9 +125,8 @@ def _turntable(args):
 def _turntable_frames(args):
     if args.source.endswith(".toml"):
         return _scene_orbit(args)
-    from . import load_mesh, views
-    mesh = load_mesh(args.source)
-    return views.turntable(mesh, args.frames, width=args.width or 480,
+    from . import load_parts, views
+    return views.turntable(load_parts(args.source), args.frames, width=args.width or 480,
                            height=args.height or 360, wireframe=_wire_color(args))
 
 

@@ -1,7 +1,9 @@
 """The framebuffer: a linear RGBA float32 colour buffer and a float32 window-depth buffer.
 
 Owns clearing and the conversions out: ``to_array`` (8 bits, DESIGN.md's
-``round(clamp(c, 0, 1)·255)``), ``save`` (Pillow) and the notebook PNG representation.
+``round(clamp(c, 0, 1)·255)``, optionally sRGB-encoded first), ``save`` (Pillow) and the
+notebook PNG representation. The buffer itself stays linear (lighting and blending happen
+in linear light); sRGB is only an output encoding.
 Does not own drawing: the pipeline's kernels write ``color`` and ``depth`` in place.
 """
 import io
@@ -9,15 +11,31 @@ import io
 import numpy as np
 
 from . import _validate as v
-from .io.images import save_image, to_uint8
+from .errors import InputError, InputTypeError
+from .io.images import save_image, srgb_encode, to_uint8
+
+MAX_SIDE = 1 << 16
+# Bytes per pixel a frame takes: RGBA float32 colour, float32 depth and the pipeline's
+# int32 visible-face ids; checked against the memory budget before allocating.
+BYTES_PER_PIXEL = 24
+
+
+def check_size(width, height):
+    """``(width, height)`` as ints in 1..MAX_SIDE whose frame fits the memory budget
+    (InputError / InputTypeError / ResourceLimitError otherwise)."""
+    width = v.integer(width, "width", minimum=1, maximum=MAX_SIDE)
+    height = v.integer(height, "height", minimum=1, maximum=MAX_SIDE)
+    v.check_memory(width * height * BYTES_PER_PIXEL,
+                   f"a {width}x{height} framebuffer ({BYTES_PER_PIXEL} bytes per pixel: "
+                   f"colour, depth and face ids)")
+    return width, height
 
 
 class Framebuffer:
     """``color`` (H, W, 4) float32 linear RGBA; ``depth`` (H, W) float32, 1.0 = far/empty."""
 
     def __init__(self, width, height, background=(0.0, 0.0, 0.0)):
-        self.width = v.integer(width, "width", minimum=1, maximum=1 << 16)
-        self.height = v.integer(height, "height", minimum=1, maximum=1 << 16)
+        self.width, self.height = check_size(width, height)
         self.background = background_rgba(background)
         self.color = np.empty((self.height, self.width, 4), np.float32)
         self.depth = np.empty((self.height, self.width), np.float32)
@@ -30,13 +48,22 @@ class Framebuffer:
         if depth:
             self.depth[...] = 1.0
 
-    def to_array(self, alpha=False):
-        """(H, W, 3) uint8, or (H, W, 4) with ``alpha=True`` (straight alpha)."""
-        return to_uint8(self.color if alpha else self.color[:, :, :3])
+    def to_array(self, alpha=False, srgb=False):
+        """(H, W, 3) uint8, or (H, W, 4) with ``alpha=True`` (straight alpha, never encoded).
+        ``srgb=True`` encodes the linear colour with the sRGB transfer function (IEC
+        61966-2-1) before quantizing."""
+        if not isinstance(srgb, (bool, np.bool_)):
+            raise InputTypeError(f"srgb must be True or False, got {srgb!r}")
+        rgb = self.color[:, :, :3]
+        if srgb:
+            rgb = srgb_encode(rgb)
+        if not alpha:
+            return to_uint8(rgb)
+        return to_uint8(np.concatenate([rgb, self.color[:, :, 3:]], axis=2))
 
-    def save(self, path, alpha=False):
+    def save(self, path, alpha=False, srgb=False):
         """Write the image with Pillow (format from the extension); returns the path."""
-        return save_image(path, self.to_array(alpha=alpha))
+        return save_image(path, self.to_array(alpha=alpha, srgb=srgb))
 
     def _repr_png_(self):
         from PIL import Image
@@ -53,5 +80,7 @@ def background_rgba(background):
     if values.size == 3:
         values = np.append(values, 1.0)
     if values.size != 4 or not np.all(np.isfinite(values)):
-        raise ValueError(f"background must be a grey value, RGB or RGBA, finite; got {background!r}")
+        raise InputError(f"background must be a grey value, RGB or RGBA, finite; "
+                         f"got {background!r}")
     return values.astype(np.float32)
+

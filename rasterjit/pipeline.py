@@ -12,22 +12,30 @@ visible pixel once (visibility first, then shading).
 import time
 
 import numpy as np
+import numba
 from numba import get_num_threads
 
 from . import _validate as v
 from . import transforms
-from ._jit import parallel_section
+from ._jit import parallel_section, thread_count
+from .errors import InputError, InputTypeError
 from .framebuffer import Framebuffer
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS
-from .kernels.raster import DEPTH_FUNCS
+from .kernels.blend import BLEND_MODES, BLEND_NONE
+from .kernels.fragment import MODULATE, TEXTURE_MODES
+from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
-from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, PHONG, PHONG_MODEL,
-                            SHADING_MODES, UNLIT, UNLIT_COLORS)
+from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
+                            PHONG, PHONG_MODEL, SHADING_MODES, UNLIT, UNLIT_COLORS)
 from .lights import pack_lights
 from .material import Material
 from .mesh import Mesh
 
+_NO_TEXELS = np.zeros(4, np.float32)          # what an untextured draw passes for a texture
+_NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)  # (read-only, as a Texture's arrays are, so
+_NO_TEXELS.setflags(write=False)               # both share one compiled signature)
+_NO_TABLE.setflags(write=False)
 CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
@@ -38,11 +46,15 @@ class Pipeline:
     ``view`` and ``projection`` are 4x4 matrices (defaults: identity and ``ortho(-1, 1, -1,
     1, -1, 1)`` — OpenGL's initial state); ``lights`` a list of light objects; ``cull`` is
     "none" (default, as OpenGL), "back" or "front"; ``front_face`` "ccw" (default) or "cw";
-    ``depth_func`` one of OpenGL's names ("less" by default).
+    ``depth_func`` one of OpenGL's names ("less" by default). ``threads``: how many threads
+    draws use, 1 to ``NUMBA_NUM_THREADS`` (None, the default: Numba's current setting, which
+    is ``NUMBA_NUM_THREADS`` unless changed with ``numba.set_num_threads``); images are
+    bit-identical whatever the count.
     """
 
-    def __init__(self, width, height, background=(0.0, 0.0, 0.0)):
+    def __init__(self, width, height, background=(0.0, 0.0, 0.0), threads=None):
         self.framebuffer = Framebuffer(width, height, background)
+        self.threads = threads
         self.view = np.eye(4)
         self.projection = transforms.ortho(-1, 1, -1, 1, -1, 1)
         self.lights = []
@@ -87,6 +99,15 @@ class Pipeline:
         self._lights = lights
 
     @property
+    def threads(self):
+        return self._threads
+
+    @threads.setter
+    def threads(self, n):
+        self._threads = None if n is None else v.integer(
+            n, "threads", minimum=1, maximum=numba.config.NUMBA_NUM_THREADS)
+
+    @property
     def cull(self):
         return self._cull
 
@@ -115,51 +136,74 @@ class Pipeline:
         """Reset the colour buffer to the background and the depth buffer to 1.0."""
         self.framebuffer.clear(color, depth)
 
-    def to_array(self, alpha=False):
-        """(H, W, 3) uint8 (or (H, W, 4) with ``alpha=True``): round(clamp(c, 0, 1)·255)."""
-        return self.framebuffer.to_array(alpha=alpha)
+    def to_array(self, alpha=False, srgb=False):
+        """(H, W, 3) uint8 (or (H, W, 4) with ``alpha=True``, straight alpha):
+        round(clamp(c, 0, 1)·255), after sRGB encoding with ``srgb=True``."""
+        return self.framebuffer.to_array(alpha=alpha, srgb=srgb)
 
-    def save(self, path, alpha=False):
+    def save(self, path, alpha=False, srgb=False):
         """Save the colour buffer as an image (format from the extension)."""
-        return self.framebuffer.save(path, alpha=alpha)
+        return self.framebuffer.save(path, alpha=alpha, srgb=srgb)
 
     def _repr_png_(self):
         return self.framebuffer._repr_png_()
 
     # --- drawing -----------------------------------------------------------------------
     def draw(self, mesh, material=None, model=None, shading="phong", depth_write=True,
-             two_sided=False):
+             two_sided=False, blend=None, alpha_test=None):
         """Draw ``mesh`` with ``material`` (default ``Material()``), placed by ``model`` (4x4,
         default identity), shaded "unlit", "flat", "gouraud" or "phong". ``two_sided``
         (GL_LIGHT_MODEL_TWO_SIDE): surfaces seen from behind (n·v < 0: per pixel in Phong,
         per vertex in Gouraud, by the face normal in flat shading) are lit with the normal
-        flipped. Returns the number of fragments that passed the depth test."""
+        flipped.
+
+        ``blend``: None (or "none": the fragment replaces the pixel), "over", "premultiplied",
+        "add" or "multiply" (equations in ``kernels/blend.py``); the fragment's alpha (material
+        or vertex alpha, times the texture's) is its opacity. ``alpha_test``: None, or a
+        reference in 0..1 below which fragments are discarded (no colour, no depth).
+        ``depth_write=False`` keeps the depth buffer as it is (transparent draws).
+        Fragments are blended in submission order, triangle after triangle.
+        Returns the number of fragments written (that passed the depth and alpha tests)."""
         if not isinstance(mesh, Mesh):
-            raise TypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
+            raise InputTypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
         material = Material() if material is None else material
         if not isinstance(material, Material):
-            raise TypeError(f"material must be a rasterjit.Material, got {type(material).__name__}")
+            raise InputTypeError(f"material must be a rasterjit.Material, "
+                                 f"got {type(material).__name__}")
         model = np.eye(4) if model is None else _invertible(model, "model")
         mode = MODE_CODES[v.choice(shading, "shading", SHADING_MODES)]
         if not isinstance(two_sided, (bool, np.bool_)):
-            raise TypeError(f"two_sided must be True or False, got {two_sided!r}")
+            raise InputTypeError(f"two_sided must be True or False, got {two_sided!r}")
+        if not isinstance(depth_write, (bool, np.bool_)):
+            raise InputTypeError(f"depth_write must be True or False, got {depth_write!r}")
+        blend = BLEND_MODES.index(v.choice("none" if blend is None else blend, "blend",
+                                           BLEND_MODES))
+        alpha_ref = None if alpha_test is None else v.number(alpha_test, "alpha_test", 0.0, 1.0)
+        if material.texture is not None and mesh.uvs is None:
+            raise InputError("material has a texture but the mesh has no uvs (texture "
+                             "coordinates): give Mesh(..., uvs=...) or drop the texture")
         if mesh.n_faces == 0 or mesh.n_vertices == 0:
             return 0
         if mode in (GOURAUD, PHONG) and mesh.normals is None:
             mesh = mesh.with_normals()
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
+        frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         clock = _StageClock()
-        with parallel_section():
+        with parallel_section(), thread_count(self.threads):
             frame.vertex_stage()
             clock.lap("vertex")
             frame.setup_stage()
             clock.lap("setup")
             frame.bin_stage()
             clock.lap("bin")
-            passed = frame.raster_stage(depth_write)
-            clock.lap("raster")
-            frame.shade_stage()
-            clock.lap("shade")
+            if frame.forward:
+                passed = frame.forward_stage()
+                clock.lap("raster+shade")
+            else:
+                passed = frame.raster_stage(bool(depth_write))
+                clock.lap("raster")
+                frame.shade_stage()
+                clock.lap("shade")
         self.stats = {"triangles": frame.n_records, "fragments": int(passed), "ms": clock.ms}
         return int(passed)
 
@@ -175,12 +219,12 @@ class Pipeline:
         if pts.ndim == 2 and pts.shape[1] == 6:
             pts = pts.reshape(-1, 2, 3)
         if pts.ndim != 3 or pts.shape[1:] != (2, 3):
-            raise ValueError(f"segments must have shape (N, 2, 3) or (N, 6), got {pts.shape}")
+            raise InputError(f"segments must have shape (N, 2, 3) or (N, 6), got {pts.shape}")
         pts = v.float_points(pts.reshape(-1, 3), "segments", dims=3)
         model = np.eye(4) if model is None else _invertible(model, "model")
         bias = float(depth_bias)
         if not np.isfinite(bias):
-            raise ValueError(f"depth_bias must be finite, got {depth_bias!r}")
+            raise InputError(f"depth_bias must be finite, got {depth_bias!r}")
         rgba = color4(color, "color").astype(np.float32)
         clip = np.ascontiguousarray(transforms.transform_points(
             self.projection @ self.view @ model, pts))
@@ -191,7 +235,7 @@ class Pipeline:
     def draw_wireframe(self, mesh, color=(0.0, 0.0, 0.0), model=None, depth_bias=1e-4):
         """Draw every edge of ``mesh`` once with :meth:`draw_lines` (a wireframe overlay)."""
         if not isinstance(mesh, Mesh):
-            raise TypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
+            raise InputTypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
         if mesh.n_faces == 0:
             return 0
         edges = _mesh_edges(mesh)
@@ -224,7 +268,7 @@ def _invertible(m, name):
     leaves no normals, depth or coverage to speak of)."""
     m = transforms.as_matrix(m, name)
     if np.linalg.cond(m) > 1e15:
-        raise ValueError(f"{name} is singular (not invertible): {m.tolist()}")
+        raise InputError(f"{name} is singular (not invertible): {m.tolist()}")
     return m
 
 
@@ -248,7 +292,7 @@ class _DrawState:
         self.mvp = np.ascontiguousarray(pipe.projection @ mv)
         self.mv = np.ascontiguousarray(mv)
         if not np.all(np.isfinite(self.mvp)):
-            raise ValueError("projection @ view @ model is not finite")
+            raise InputError("projection @ view @ model is not finite")
         self.nmat = (np.ascontiguousarray(transforms.normal_matrix(mv))
                      if mode in (GOURAUD, PHONG) else np.eye(3))
         self.material = material.packed()
@@ -256,7 +300,7 @@ class _DrawState:
         # the light model the kernels read: scene ambient rgb, then two-sided 0/1
         self.light_model = np.append(self.ambient[:3], 1.0 if two_sided else 0.0)
         self.guard = guard_band(self.width, self.height)
-        self.threads = get_num_threads()
+        self.threads = pipe.threads or get_num_threads()
         self.chunks = 4 * self.threads
 
     def _buffer(self, name, shape, dtype=np.float64):
@@ -266,6 +310,10 @@ class _DrawState:
         size = int(np.prod(shape)) * dtype.itemsize
         store = self.buffers.get(name)
         if store is None or store.size < size:
+            kept = sum(b.size for key, b in self.buffers.items() if key != name)
+            v.check_memory(kept + size + size // 4,
+                           f"drawing {self.mesh.n_vertices} vertices and {self.mesh.n_faces} "
+                           f"triangles into {self.width}x{self.height} (work buffers)")
             store = np.empty(size + size // 4, np.uint8)
             self.buffers[name] = store
         return store[:size].view(dtype).reshape(shape)
@@ -287,11 +335,19 @@ class _DrawState:
                               self.win_xy, self.win_z, self.eye, self.eye_normals, self.chunks)
         self.colors = self.mesh.colors if self.mesh.colors is not None else np.zeros((0, 4), np.float32)
         self.vertex_rgba = np.zeros((0, 4))
+        self.vertex_rest = np.zeros((0, 4))
         if self.mode == GOURAUD:
             self.vertex_rgba = self._buffer("vertex_rgba", (n, 4))
             parallel.lighting_stage(self.eye, self.eye_normals, self.colors,
                                     self.mesh.colors is not None, self.material, self.lights,
                                     self.light_model, self.vertex_rgba, self.chunks)
+            if self.tex[0] != 0:         # lit without the diffuse colour (kernels/fragment.py)
+                black = self.material.copy()
+                black[3:6] = 0.0
+                self.vertex_rest = self._buffer("vertex_rest", (n, 4))
+                parallel.lighting_stage(self.eye, self.eye_normals, self.colors, False, black,
+                                        self.lights, self.light_model, self.vertex_rest,
+                                        self.chunks)
 
     def setup_stage(self):
         faces = self.mesh.faces
@@ -337,12 +393,58 @@ class _DrawState:
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
+        if func == DEPTH_LESS and depth_write:
+            vis = self._buffer("vis", (self.threads, BAND_ROWS * self.width + VIS_PAD),
+                               np.uint64)
+            n_segments = (self.width + SEGMENT - 1) // SEGMENT
+            bounds = self._buffer("bounds", (self.threads, BAND_ROWS * n_segments), np.uint64)
+            return parallel.raster_stage_less(self.items, self.band_start, *self.records,
+                                              depth.view(np.int32), self.ids, self.width,
+                                              self.height, vis, bounds)
         return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
                                      self.ids, self.width, self.height, func,
                                      bool(depth_write))
 
+    def fragment_state(self, material, blend, alpha_ref, depth_write):
+        """What the general fragment path needs: the texture's packed arrays and codes, the
+        blend and alpha-test state, and whether the draw runs forward (blending or alpha
+        test: fragment by fragment) or deferred (visibility first; everything else)."""
+        self.general = (material.texture is not None or blend != BLEND_NONE
+                        or alpha_ref is not None)
+        self.forward = blend != BLEND_NONE or alpha_ref is not None
+        self.tex = np.zeros(5, np.int64)
+        self.texels, self.table = _NO_TEXELS, _NO_TABLE
+        self.uvs = np.zeros((0, 2), np.float32)
+        if material.texture is not None:
+            self.texels, self.table, *codes = material.texture.packed()
+            self.tex[:] = (1, TEXTURE_MODES.index(material.texture_mode), *codes)
+            self.uvs = self.mesh.uvs
+        self.state = np.array([DEPTH_FUNCS.index(self.pipe.depth_func), int(depth_write),
+                               blend, int(alpha_ref is not None)], np.int64)
+        self.alpha_ref = 0.0 if alpha_ref is None else float(alpha_ref)
+
+    def forward_stage(self):
+        normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
+        return parallel.forward_stage(
+            self.items, self.band_start, *self.records, self.pipe.depth.reshape(-1),
+            self.pipe.color.reshape(-1), self.width, self.height, self.state, self.alpha_ref,
+            self.mode, self.mesh.faces, self.clip, self.eye, normals, self.colors,
+            self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
+            self.material, self.lights, self.light_model, self.texels, self.table, self.tex)
+
     def shade_stage(self):
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
+        if self.general:
+            rest = self.vertex_rest
+            if self.variant == LAMBERT_TEXTURED:
+                rest = self.lambert_rest
+            parallel.shade_general_stage(
+                self.ids, self.width, self.height, self.variant, self.mesh.faces, self.clip,
+                self.eye, normals, self.colors, self.mesh.colors is not None,
+                self.vertex_rgba, rest, self.uvs, self.material, self.lights,
+                self.light_model, self.dir_lights, self.rgba, self.texels, self.table,
+                self.tex, self.pipe.color.reshape(-1))
+            return
         variant, dir_lights, rgba = self.variant, self.dir_lights, self.rgba
         parallel.shade_stage(self.ids, self.width, self.height, variant, self.mesh.faces,
                              self.clip, self.eye, normals, self.colors,
@@ -357,7 +459,10 @@ class _DrawState:
         dir_lights = np.zeros((0, 6))
         rgba = np.zeros(4)
         has_colors = self.mesh.colors is not None
-        if self.mode == UNLIT:
+        textured = self.tex[0] != 0
+        if self.forward or (textured and self.tex[1] != MODULATE):
+            return self.mode, dir_lights, rgba
+        if self.mode == UNLIT and not textured:
             rgba[:] = mat[3:7]
             return (UNLIT_COLORS if has_colors else CONSTANT), dir_lights, rgba
         lights = self.lights
@@ -369,5 +474,10 @@ class _DrawState:
             rgba[3] = mat[6]
             dir_lights = np.ascontiguousarray(
                 np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7]])
+            if textured:                # the part of rgba the texture does not modulate
+                self.lambert_rest = np.zeros((1, 4))
+                self.lambert_rest[0, :3] = mat[11:14] + (0.0 if mat[14] != 0.0
+                                                         else mat[0:3] * self.ambient[:3])
+                return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
         return self.mode, dir_lights, rgba

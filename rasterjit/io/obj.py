@@ -12,18 +12,17 @@ the whole file (see ``_text.py``), never line by line in Python.
 import numpy as np
 
 from . import _text
-from .meshes import MeshFormatError, build_mesh, fan_triangles
+from .meshes import MeshFileError, build_mesh, fan_triangles
 
 MISSING = np.iinfo(np.int64).min
+HUGE_INDEX = 10 ** 18         # no file has that many elements; np.fromstring clamps beyond
 
 
 def read(path, data):
-    if b"\0" in data[:4096]:
-        raise MeshFormatError(f"{path}: not an OBJ text file (contains NUL bytes)")
-    text = _text.TextLines(data)
+    text = _text.TextLines(_text.text_bytes(path, data, "OBJ"))
     v_lines = np.flatnonzero(text.keyword(b"v"))
     if v_lines.size == 0:
-        raise MeshFormatError(f"{path}: no vertex ('v') lines found; not an OBJ file?")
+        raise MeshFileError(f"{path}: no vertex ('v') lines found; not an OBJ file?", path=path)
     positions, colors = _vertices(path, text, v_lines)
     uv_lines = np.flatnonzero(text.keyword(b"vt"))
     vn_lines = np.flatnonzero(text.keyword(b"vn"))
@@ -48,14 +47,16 @@ def _parse_lines(path, text, lines, word, widths):
     bad = np.flatnonzero(~np.isin(counts, widths))
     if bad.size:
         i = lines[bad[0]]
-        raise MeshFormatError(f"{path}, line {i + 1}: '{word.decode()}' needs "
-                              f"{' or '.join(map(str, widths))} numbers, got "
-                              f"{text.line_text(i)!r}")
+        raise MeshFileError(f"{path}, line {i + 1}: '{word.decode()}' needs "
+                            f"{' or '.join(map(str, widths))} numbers, got "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     if values is None or values.size != counts.sum():
         k = _text.first_bad_line(lines, text, float)
-        where = f", line {lines[k] + 1}" if k is not None else ""
-        raise MeshFormatError(f"{path}{where}: malformed number in a '{word.decode()}' line"
-                              + (f": {text.line_text(lines[k])!r}" if k is not None else ""))
+        no = None if k is None else int(lines[k]) + 1
+        raise MeshFileError(f"{path}{_text.at_line(no)}: malformed number in a "
+                            f"'{word.decode()}' line"
+                            + (f": {text.line_text(lines[k])!r}" if k is not None else ""),
+                            path=path, line=no)
     return values, counts
 
 
@@ -98,10 +99,11 @@ def _corners(path, text, f_lines, defined):
     short = np.flatnonzero(counts < 3)
     if short.size:
         i = f_lines[short[0]]
-        raise MeshFormatError(f"{path}, line {i + 1}: a face needs at least 3 corners, got "
-                              f"{text.line_text(i)!r}")
+        raise MeshFileError(f"{path}, line {i + 1}: a face needs at least 3 corners, got "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     start_at = np.flatnonzero(starts)
     n_tok = int(counts.sum())
+    _check_signs(path, text, f_lines, sub)
     slash = sub == ord("/")
     slash_at = np.flatnonzero(slash)
     n_slash = np.bincount(np.searchsorted(start_at, slash_at, "right") - 1, minlength=n_tok)
@@ -116,6 +118,11 @@ def _corners(path, text, f_lines, defined):
     bad = ~np.isin(form, (0, 2, 4, 5))
     if nums is None or nums.size != n_num.sum() or bad.any():
         _bad_face(path, text, f_lines, face_of, bad)
+    if nums.size and (nums.max() >= HUGE_INDEX or nums.min() <= -HUGE_INDEX):
+        k = np.flatnonzero(np.abs(nums) >= HUGE_INDEX)[0]        # (int64 clamps beyond)
+        i = f_lines[face_of[np.searchsorted(np.cumsum(n_num), k, side="right")]]
+        raise MeshFileError(f"{path}, line {i + 1}: an index too large for any file: "
+                            f"{text.line_text(i)!r}", path=path, line=i + 1)
     offset = np.cumsum(n_num) - n_num
     v = nums[offset]
     vt = np.where((form == 2) | (form == 4), nums[np.minimum(offset + 1, nums.size - 1)], 0)
@@ -131,11 +138,29 @@ def _corners(path, text, f_lines, defined):
         if wrong.any():
             t = np.flatnonzero(wrong)[0]
             i = f_lines[face_of[t]]
-            raise MeshFormatError(f"{path}, line {i + 1}: {names[k]} index {idx[t]} is out of "
-                                  f"range (file has {lines.size} '{names[k]}' lines, "
-                                  f"{before[t]} before this face): {text.line_text(i)!r}")
+            raise MeshFileError(f"{path}, line {i + 1}: {names[k]} index {idx[t]} is out of "
+                                f"range (file has {lines.size} '{names[k]}' lines, "
+                                f"{before[t]} before this face): {text.line_text(i)!r}",
+                                path=path, line=i + 1)
         out[present, k] = resolved[present]
     return out, counts
+
+
+def _check_signs(path, text, f_lines, sub):
+    """Refuse a sign not between a separator and a digit: ``np.fromstring`` would read a
+    lone '-' or '+' as 0, or join it to the number after the blank."""
+    signs = np.flatnonzero((sub == ord("-")) | (sub == ord("+")))
+    if not signs.size:
+        return
+    after = sub[np.minimum(signs + 1, sub.size - 1)]
+    before = sub[signs - 1]                     # sub starts with the blank after "f"
+    ok = (after >= ord("0")) & (after <= ord("9")) & (signs + 1 < sub.size) & (
+        (before == _text.SPACE) | (before == _text.NEWLINE) | (before == ord("/")))
+    if not ok.all():
+        i = f_lines[np.searchsorted(np.flatnonzero(sub == _text.NEWLINE), signs[~ok][0])]
+        raise MeshFileError(f"{path}, line {i + 1}: malformed face corner (expected v, v/vt, "
+                            f"v//vn or v/vt/vn integers): {text.line_text(i)!r}",
+                            path=path, line=i + 1)
 
 
 def _bad_face(path, text, f_lines, face_of, bad):
@@ -151,8 +176,9 @@ def _bad_face(path, text, f_lines, face_of, bad):
                     int(p)
         k = _text.first_bad_line(f_lines, text, parse)
         i = f_lines[k] if k is not None else f_lines[0]
-    raise MeshFormatError(f"{path}, line {i + 1}: malformed face corner (expected v, v/vt, "
-                          f"v//vn or v/vt/vn integers): {text.line_text(i)!r}")
+    raise MeshFileError(f"{path}, line {i + 1}: malformed face corner (expected v, v/vt, "
+                        f"v//vn or v/vt/vn integers): {text.line_text(i)!r}",
+                        path=path, line=i + 1)
 
 
 # --- vertex splitting --------------------------------------------------------------------

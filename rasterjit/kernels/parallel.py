@@ -29,7 +29,7 @@ def draw_segments_banded(image, segments, colors, n_bands):
 # --- the 3-D frame ---------------------------------------------------------------------
 from .bin import BAND_ROWS, bin_offsets, fill_bins
 from .clip import MAX_POLY
-from .raster import DEPTH_LESS, raster_band_generic, raster_band_less
+from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
 from .setup import setup_clipped, setup_faces
 from .shade import (CONSTANT, FLAT, GOURAUD, LAMBERT, UNLIT_COLORS, shade_rows_constant,
                     shade_rows_flat, shade_rows_gouraud, shade_rows_lambert, shade_rows_phong,
@@ -122,28 +122,49 @@ def bin_stage(rec_face, rec_box, n_slots, counts):
 
 
 @parallel_kernel
+def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth_bits,
+                      ids, width, height, vis, bounds):
+    """Depth test "less" with depth writes: worker ``t`` takes bands t, t + T, ... (T =
+    ``vis.shape[0]`` workers), each copied into the worker's visibility words ``vis[t]``
+    (segment bounds ``bounds[t]``), rasterized there and copied back into ``depth_bits``
+    (the float32 depth buffer viewed as int32) and ``ids``. Returns the fragments that
+    passed the depth test."""
+    n_bands = band_start.shape[0] - 1
+    n_workers = vis.shape[0]
+    n_segments = bounds.shape[1] // BAND_ROWS
+    passed = np.zeros(n_workers, np.int64)
+    for t in prange(n_workers):
+        for band in range(t, n_bands, n_workers):
+            row_min = band * BAND_ROWS
+            row_max = min(height - 1, row_min + BAND_ROWS - 1)
+            p0 = row_min * width
+            n = (row_max - row_min + 1) * width
+            pack_words(depth_bits, p0, n, vis[t], bounds[t])
+            passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
+                                          band_start[band + 1], rec_face, rec_fx, rec_fy,
+                                          rec_z, rec_box, vis[t], width, bounds[t],
+                                          n_segments)
+            unpack_words(vis[t], p0, n, depth_bits, ids)
+    return passed.sum()
+
+
+@parallel_kernel
 def raster_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth, ids,
                  width, height, depth_func, depth_write):
-    """Rasterize every band in parallel (each first clears its rows of ``ids`` to -1);
-    returns the fragments that passed the depth test."""
+    """Any other depth state: every band in parallel (each first clears its rows of ``ids``
+    to -1); returns the fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     passed = np.zeros(n_bands, np.int64)
     edges = np.empty((n_bands, 9), np.int64)
-    fast = depth_func == DEPTH_LESS and depth_write
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         for p in range(row_min * width, (row_max + 1) * width):
             ids[p] = -1
-        if fast:
-            passed[band] = raster_band_less(row_min, row_max, items, band_start[band],
-                                            band_start[band + 1], rec_face, rec_fx, rec_fy,
-                                            rec_z, rec_box, depth, ids, width, edges[band])
-        else:
-            passed[band] = raster_band_generic(row_min, row_max, items, band_start[band],
-                                               band_start[band + 1], rec_face, rec_fx, rec_fy,
-                                               rec_z, rec_box, depth, ids, width, depth_func,
-                                               depth_write, edges[band])
+        passed[band] = raster_band_generic(row_min, row_max, items, band_start[band],
+                                           band_start[band + 1], rec_face, rec_fx, rec_fy,
+                                           rec_z, rec_box, depth, ids, width, depth_func,
+                                           depth_write, edges[band])
     return passed.sum()
 
 
@@ -178,3 +199,67 @@ def shade_stage(ids, width, height, variant, faces, clip, eye, normals, colors, 
                 shade_rows_gouraud(*args)
             else:
                 shade_rows_phong(*args)
+
+
+# --- textured, blended and alpha-tested draws (compiled only when such a draw runs) ------
+from .forward import forward_band
+from .fragment import shade_rows_general
+from .shade import LAMBERT_TEXTURED, shade_rows_lambert_textured
+
+
+@parallel_kernel
+def shade_general_stage(ids, width, height, variant, faces, clip, eye, normals, colors,
+                        has_colors, vertex_rgba, vertex_rest, uvs, material, lights, ambient,
+                        dir_lights, rgba_const, texels, table, tex, color):
+    """Deferred shading of textured draws: the pixels this draw made visible, band by band,
+    with ``shade_rows_lambert_textured`` for ``variant`` LAMBERT_TEXTURED (``rgba_const``
+    its constant term, ``vertex_rest`` (4,) its rest) or else the general kernel for the
+    shading mode ``variant``."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
+    coef = np.empty((n_bands, 5, 3))
+    planes = np.empty((n_bands, 3, 3))
+    lit = np.empty((n_bands, 2, 4))
+    base = np.empty((n_bands, 4))
+    rgba = np.empty((n_bands, 4))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        if variant == LAMBERT_TEXTURED:
+            shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip,
+                                        normals, dir_lights, rgba_const, color, adj[band],
+                                        coef[band], uvs, vertex_rest[0], texels, table, tex,
+                                        planes[band])
+        else:
+            shade_rows_general(row_min, row_max, ids, width, height, variant, faces, clip,
+                               eye, normals, colors, has_colors, vertex_rgba, vertex_rest,
+                               uvs, material, lights, ambient, texels, table, tex, color,
+                               adj[band], planes[band], lit[band], base[band], rgba[band])
+
+
+@parallel_kernel
+def forward_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth, color,
+                  width, height, state, alpha_ref, mode, faces, clip, eye, normals, colors,
+                  has_colors, vertex_rgba, vertex_rest, uvs, material, lights, ambient,
+                  texels, table, tex):
+    """Forward rendering (blending, alpha test) of every band in parallel, each band's
+    records in submission order; returns the fragments written."""
+    n_bands = band_start.shape[0] - 1
+    written = np.zeros(n_bands, np.int64)
+    edges = np.empty((n_bands, 9), np.int64)
+    adj = np.empty((n_bands, 3, 3))
+    planes = np.empty((n_bands, 3, 3))
+    lit = np.empty((n_bands, 2, 4))
+    base = np.empty((n_bands, 4))
+    rgba = np.empty((n_bands, 4))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        written[band] = forward_band(row_min, row_max, items, band_start[band],
+                                     band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
+                                     rec_box, depth, color, width, height, state, alpha_ref,
+                                     mode, faces, clip, eye, normals, colors, has_colors,
+                                     vertex_rgba, vertex_rest, uvs, material, lights, ambient,
+                                     texels, table, tex, edges[band], adj[band], planes[band],
+                                     lit[band], base[band], rgba[band])
+    return written.sum()
