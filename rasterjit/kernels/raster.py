@@ -3,8 +3,8 @@
 Owns the depth test and the per-pixel loops. For one band of rows it walks the band's
 records in order. Coverage is decided by the integer edge functions of the snapped
 vertices (Pineda 1988) with the left/bottom rule of DESIGN.md folded into a per-edge bias:
-a centre is inside when ``E_i − bias_i ≥ 0`` for all three edges. Two paths (DESIGN.md,
-measured lessons):
+a centre is inside when ``E_i − bias_i ≥ 0`` for all three edges. Paths by box size
+(DESIGN.md, measured lessons):
 
 * tiny triangles (bounding box at most ``TINY_COLUMNS`` wide): every centre of the box is
   tested branch-free, the three biased edge values stepped by their x increments and
@@ -13,7 +13,9 @@ measured lessons):
   functions (``span_bound``: an estimate and an exact correction per edge and row; the
   visibility-word kernels walk each edge's bound from row to row instead, ``edge_walk``),
   and the inner loop over the run is straight line code (depth ``z = z_row + zx·c``,
-  compare, select) that LLVM vectorizes.
+  compare, select) that LLVM vectorizes;
+* wide triangles (box at least ``WIDE_COLUMNS`` wide, visibility words only): the runs of
+  the larger ones, 64-column segment by segment, skipping occluded segments (below).
 
 Window depth is clamped to [0, 1] and compared in float32, as the depth buffer holds it.
 The shading pass (``shade``) later colours every pixel whose id this draw wrote.
