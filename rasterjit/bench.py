@@ -203,6 +203,11 @@ def machine():
             "python": platform.python_version(), "load_average": load}
 
 
+def _figure(x):
+    """A rate for the table: whole numbers from 100 up, else 3 significant digits."""
+    return f"{x:.0f}" if x >= 100 else f"{x:.3g}"
+
+
 def table(rows):
     """The rows as a fixed-width text table."""
     head = ("case", "ms/frame", "Mtris/s", "Mfrags/s", "llvmpipe ms", "vs llvmpipe")
@@ -210,8 +215,8 @@ def table(rows):
     for row in rows:
         peer = "llvmpipe_ms" in row
         lines.append((row["case"], f"{row['ms']:.2f}",
-                      f"{row['mtris_per_s']:.3g}" if row["mtris_per_s"] else "-",
-                      f"{row['mfrags_per_s']:.3g}",
+                      _figure(row["mtris_per_s"]) if row["mtris_per_s"] else "-",
+                      _figure(row["mfrags_per_s"]),
                       f"{row['llvmpipe_ms']:.2f}" if peer else "-",
                       f"{row['speedup_vs_llvmpipe']:.2f}x" if peer else "-"))
     widths = [max(len(r[i]) for r in [head] + lines) for i in range(len(head))]
