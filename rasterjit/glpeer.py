@@ -22,6 +22,8 @@ import os
 
 import numpy as np
 
+from .errors import InputError, InputTypeError
+
 MAX_LIGHTS = 8
 _CONTEXT = {}
 
@@ -89,7 +91,7 @@ class Target:
 
     def __init__(self, width, height, dtype="f1"):
         if dtype not in self.FORMATS:
-            raise ValueError(f"dtype must be one of {tuple(self.FORMATS)}, got {dtype!r}")
+            raise InputError(f"dtype must be one of {tuple(self.FORMATS)}, got {dtype!r}")
         ctx = context()
         self.ctx, self.width, self.height, self.dtype = ctx, int(width), int(height), dtype
         size = (self.width, self.height)
@@ -235,7 +237,7 @@ def _program(name):
 def _f32(values, shape_tail):
     arr = np.ascontiguousarray(values, dtype=np.float32)
     if arr.ndim != 2 or arr.shape[1] != shape_tail:
-        raise ValueError(f"expected an (N, {shape_tail}) array, got shape {arr.shape}")
+        raise InputError(f"expected an (N, {shape_tail}) array, got shape {arr.shape}")
     return arr
 
 
@@ -323,14 +325,14 @@ class LitMesh:
         p = self.program
         if self.shader == "lambert":
             if len(lights) != 1 or lights[0].position[3] != 0.0 or any(material_specular):
-                raise ValueError("the lambert shader takes one directional light, no specular")
+                raise InputError("the lambert shader takes one directional light, no specular")
             to_light = np.array(lights[0].position[:3])
             p["to_light"].value = tuple(to_light / np.linalg.norm(to_light))
             p["light_diffuse"].value = tuple(diffuse[:3] * np.array(lights[0].diffuse))
             p["base"].value = tuple(base) + (diffuse[3],)
             return
         if len(lights) > MAX_LIGHTS:
-            raise ValueError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
+            raise InputError(f"at most {MAX_LIGHTS} lights, got {len(lights)}")
         p["n_lights"].value = len(lights)
         fields = (("position", 4), ("diffuse", 3), ("specular", 3), ("attenuation", 3),
                   ("spot_direction", 3), ("spot_cutoff", 1), ("spot_exponent", 1))
@@ -387,7 +389,7 @@ def lights_from(view, lights):
             out.append(GLLight(tuple(pos) + (1.0,), light.color,
                                attenuation=light.attenuation, **spot))
         else:
-            raise TypeError(f"not a rasterjit light: {type(light).__name__}")
+            raise InputTypeError(f"not a rasterjit light: {type(light).__name__}")
     return out, ambient
 
 
@@ -399,7 +401,7 @@ def lit_frame(pipe, mesh, material=None, dtype="f1"):
     from .material import Material
     material = Material() if material is None else material
     if material.model != "blinn-phong" or mesh.colors is not None:
-        raise ValueError("the GL peer draws the Blinn-Phong model without vertex colours")
+        raise InputError("the GL peer draws the Blinn-Phong model without vertex colours")
     normals = mesh.normals if mesh.normals is not None else mesh.with_normals().normals
     lights, ambient = lights_from(pipe.view, pipe.lights)
     lambert = (len(lights) == 1 and lights[0].position[3] == 0.0
