@@ -4,9 +4,10 @@
 The scenes are ``rasterjit.bench``'s (the ``rasterjit bench`` command times the same
 frames). Each size of sphere is one group ("sphere 100k": rasterjit unlit, rasterjit Phong
 and llvmpipe, run one after the other), and so is the fill case, so summarize.py's "vs
-slowest" column is the ratio to the peer measured in the same run. Our "phong" with one directional light and the
-default black specular is Lambert per pixel; llvmpipe runs the same Lambert per pixel in
-GLSL (rasterjit.glpeer, checked against us in tests/test_opengl.py).
+slowest" column is the ratio to the peer measured in the same run. Our "phong" with one
+directional light and the default black specular is Lambert per pixel; llvmpipe runs the
+same Lambert per pixel in GLSL (rasterjit.glpeer, checked against us in
+tests/test_opengl.py).
 
 What is timed: rasterjit rows, ``Pipeline.draw`` (``pipe.clear()`` runs untimed before each
 round); llvmpipe rows, a complete frame: clear colour and depth, draw, glFinish and

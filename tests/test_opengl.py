@@ -305,8 +305,9 @@ def test_lit_sphere_lambert_matches_glsl():
 
 def test_lit_sphere_fixed_function_formula():
     """Directional, point (attenuated), spot and camera-attached lights, Blinn-Phong specular,
-    emission and scene ambient, local viewer, per pixel, against OpenGL 2.1's formula in GLSL (measured:
-    colours within 7.9e-6, 8-bit images differing by 1 on 0.004 % of the pixels)."""
+    emission and scene ambient, local viewer, per pixel, against OpenGL 2.1's formula in
+    GLSL (measured: colours within 7.9e-6, 8-bit images differing by 1 on 0.004 % of the
+    pixels)."""
     lights = [rj.AmbientLight((0.15, 0.1, 0.05)),
               rj.DirectionalLight((-1, -0.5, -1), (0.6, 0.6, 0.5)),
               rj.PointLight((2, 1.5, 2), (0.8, 0.5, 0.3), attenuation=(1, 0.1, 0.05)),
