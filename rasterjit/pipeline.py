@@ -27,7 +27,8 @@ from .kernels.fragment import MODULATE, TEXTURE_MODES
 from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
 from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
-                            PHONG, PHONG_MODEL, SHADING_MODES, UNLIT, UNLIT_COLORS)
+                            PHONG, PHONG_MODEL, PHONG_RUNS, SHADING_MODES, UNLIT,
+                            UNLIT_COLORS)
 from .lights import pack_lights
 from .material import Material
 from .mesh import Mesh
@@ -134,7 +135,8 @@ class Pipeline:
     # --- output -------------------------------------------------------------------------
     def clear(self, color=True, depth=True):
         """Reset the colour buffer to the background and the depth buffer to 1.0."""
-        self.framebuffer.clear(color, depth)
+        with thread_count(self.threads):
+            self.framebuffer.clear(color, depth)
 
     def to_array(self, alpha=False, srgb=False):
         """(H, W, 3) uint8 (or (H, W, 4) with ``alpha=True``, straight alpha):
@@ -326,7 +328,7 @@ class _DrawState:
         self.win_xy = self._buffer("win_xy", (n, 2), np.int32)
         self.win_z = self._buffer("win_z", n)
         use_normals = self.mode in (GOURAUD, PHONG)
-        use_eye = self.variant in (FLAT, GOURAUD, PHONG)     # not unlit, not Lambert
+        use_eye = self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS)  # not unlit, Lambert
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)
         self.eye = self._buffer("eye", (n if use_eye else 0, 3))
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3))
@@ -433,24 +435,39 @@ class _DrawState:
             self.material, self.lights, self.light_model, self.texels, self.table, self.tex)
 
     def shade_stage(self):
+        """Colour the visible pixels with this draw's kernel variant (one driver each)."""
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
-        if self.general:
-            rest = self.vertex_rest
-            if self.variant == LAMBERT_TEXTURED:
-                rest = self.lambert_rest
+        faces, clip, color = self.mesh.faces, self.clip, self.pipe.color.reshape(-1)
+        ids, width, height = self.ids, self.width, self.height
+        variant = self.variant
+        if variant == CONSTANT:
+            parallel.shade_stage_constant(ids, width, height, self.rgba, color)
+        elif variant == UNLIT_COLORS:
+            parallel.shade_stage_unlit_colors(ids, width, height, faces, clip, self.colors,
+                                              color)
+        elif variant == LAMBERT:
+            parallel.shade_stage_lambert(ids, width, height, faces, clip, normals,
+                                         self.dir_lights, self.rgba, color)
+        elif variant == PHONG_RUNS:
+            parallel.shade_stage_phong_runs(ids, width, height, faces, clip, self.eye, normals,
+                                            self.material, self.lights, self.light_model,
+                                            color)
+        elif variant == LAMBERT_TEXTURED:
+            parallel.shade_stage_lambert_textured(
+                ids, width, height, faces, clip, normals, self.dir_lights, self.rgba, color,
+                self.uvs, self.lambert_rest, self.texels, self.table, self.tex)
+        elif self.general:
             parallel.shade_general_stage(
-                self.ids, self.width, self.height, self.variant, self.mesh.faces, self.clip,
-                self.eye, normals, self.colors, self.mesh.colors is not None,
-                self.vertex_rgba, rest, self.uvs, self.material, self.lights,
-                self.light_model, self.dir_lights, self.rgba, self.texels, self.table,
-                self.tex, self.pipe.color.reshape(-1))
-            return
-        variant, dir_lights, rgba = self.variant, self.dir_lights, self.rgba
-        parallel.shade_stage(self.ids, self.width, self.height, variant, self.mesh.faces,
-                             self.clip, self.eye, normals, self.colors,
-                             self.mesh.colors is not None, self.vertex_rgba, self.material,
-                             self.lights, self.light_model, dir_lights, rgba,
-                             self.pipe.color.reshape(-1))
+                ids, width, height, variant, faces, clip, self.eye, normals, self.colors,
+                self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
+                self.material, self.lights, self.light_model, self.texels, self.table,
+                self.tex, color)
+        else:
+            driver = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
+                      PHONG: parallel.shade_stage_phong}[variant]
+            driver(ids, width, height, faces, clip, self.eye, normals, self.colors,
+                   self.mesh.colors is not None, self.vertex_rgba, self.material, self.lights,
+                   self.light_model, color)
 
     def shade_variant(self):
         """The shading kernel for this draw (DESIGN.md: chosen once per draw, not tested per
@@ -475,9 +492,11 @@ class _DrawState:
             dir_lights = np.ascontiguousarray(
                 np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7]])
             if textured:                # the part of rgba the texture does not modulate
-                self.lambert_rest = np.zeros((1, 4))
-                self.lambert_rest[0, :3] = mat[11:14] + (0.0 if mat[14] != 0.0
+                self.lambert_rest = np.zeros(4)
+                self.lambert_rest[:3] = mat[11:14] + (0.0 if mat[14] != 0.0
                                                          else mat[0:3] * self.ambient[:3])
                 return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
+        if self.mode == PHONG and not has_colors and not textured:
+            return PHONG_RUNS, dir_lights, rgba
         return self.mode, dir_lights, rgba

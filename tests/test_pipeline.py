@@ -425,6 +425,41 @@ def test_threads_setting_gives_the_same_image():
         pipe.threads = 1.5
 
 
+@pytest.mark.parametrize("model", ["blinn-phong", "phong", "oren-nayar", "cook-torrance"])
+@pytest.mark.parametrize("two_sided", [False, True])
+def test_phong_runs_variant_matches_the_general_phong_kernel(model, two_sided, monkeypatch):
+    # without vertex colours Phong runs by runs of one face (attribute planes per run); with
+    # vertex colours equal to the material's diffuse it takes the general per-pixel kernel
+    pipe = rj.Pipeline(96, 72)
+    pipe.view = rj.look_at((0.4, 0.3, 3), (0, 0, 0), (0, 1, 0))
+    pipe.projection = rj.perspective(40, 96 / 72, 0.5, 10)
+    pipe.lights = [rj.AmbientLight((0.1, 0.2, 0.1)), rj.DirectionalLight((-1, -1, -1), (1, 0.9, 0.8)),
+                   rj.PointLight((2, 1, 3), (0.9, 0.8, 0.7), attenuation=(1, 0.1, 0.02)),
+                   rj.SpotLight((0, 3, 2), (0, -1, -0.6), (0.5, 0.5, 0.6), cutoff=35, exponent=4),
+                   rj.DirectionalLight((1, 0, -1), (0.2, 0.3, 0.4), space="camera")]
+    # an open hemisphere cup seen from inside and out, so two-sided lighting flips normals
+    sphere = rj.shapes.sphere_with_triangles(3000, radius=1.2)
+    cup = sphere.submesh(sphere.vertices[sphere.faces].mean(axis=1)[:, 2] < 0.3)
+    diffuse = (0.8, 0.5, 0.3, 0.9)
+    material = rj.Material(ambient=(0.3, 0.2, 0.1), diffuse=diffuse, specular=(0.6, 0.5, 0.4),
+                           shininess=24, emission=(0.05, 0, 0), model=model, roughness=0.4)
+    colored = rj.Mesh(cup.vertices, cup.faces, normals=cup.normals,
+                      colors=np.tile(diffuse, (cup.n_vertices, 1)))
+    from rasterjit.kernels import parallel
+    calls = []
+    runs = parallel.shade_stage_phong_runs
+    monkeypatch.setattr(parallel, "shade_stage_phong_runs",
+                        lambda *args: calls.append(1) or runs(*args))
+    images = []
+    for mesh in (cup, colored):
+        pipe.clear()
+        pipe.draw(mesh, material=material, shading="phong", two_sided=two_sided)
+        images.append(pipe.color.copy())
+    assert calls == [1]                        # the first draw ran by runs, the second not
+    assert (pipe.depth < 1).mean() > 0.5 and images[0][:, :, :3].std() > 0.05
+    assert np.abs(images[0] - images[1]).max() < 1e-5
+
+
 def test_lambert_and_constant_variants_match_the_general_shading_kernels():
     # a black specular selects the Lambert kernel; a negligible one the general Phong kernel
     pipe = rj.Pipeline(96, 72)

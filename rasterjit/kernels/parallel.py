@@ -31,10 +31,30 @@ from .bin import BAND_ROWS, bin_offsets, fill_bins
 from .clip import MAX_POLY
 from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
 from .setup import setup_clipped, setup_faces
-from .shade import (CONSTANT, FLAT, GOURAUD, LAMBERT, UNLIT_COLORS, shade_rows_constant,
-                    shade_rows_flat, shade_rows_gouraud, shade_rows_lambert, shade_rows_phong,
+from .shade import (shade_rows_constant, shade_rows_flat, shade_rows_gouraud,
+                    shade_rows_lambert, shade_rows_phong, shade_rows_phong_runs,
                     shade_rows_unlit_colors, vertex_lighting)
 from .vertex import transform_eye, transform_normals, transform_positions
+
+
+@parallel_kernel
+def clear_stage(color, rgba, depth, value, n_chunks):
+    """Clear the flat (N·4) float32 ``color`` to ``rgba`` (4,) and the flat (N,) float32
+    ``depth`` to ``value``, by chunks of pixels; an empty array is left alone (clearing
+    colour or depth only)."""
+    n = max(color.shape[0] // 4, depth.shape[0])
+    for chunk in prange(n_chunks):
+        p0 = chunk * n // n_chunks
+        p1 = (chunk + 1) * n // n_chunks
+        if color.shape[0] >= 4 * p1:
+            for p in range(p0, p1):
+                color[4 * p] = rgba[0]
+                color[4 * p + 1] = rgba[1]
+                color[4 * p + 2] = rgba[2]
+                color[4 * p + 3] = rgba[3]
+        if depth.shape[0] >= p1:
+            for p in range(p0, p1):
+                depth[p] = value
 
 
 @parallel_kernel
@@ -168,73 +188,146 @@ def raster_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, de
     return passed.sum()
 
 
+# One shading driver per kernel variant, so a draw compiles (cold cache) only the variant
+# it runs: one driver holding them all compiled every variant, 21 s of a 35 s cold frame.
 @parallel_kernel
-def shade_stage(ids, width, height, variant, faces, clip, eye, normals, colors, has_colors,
-                vertex_rgba, material, lights, ambient, dir_lights, rgba_const, color):
-    """Colour the pixels this draw made visible, band by band, with the kernel variant
-    ``variant`` (a shading mode or one of ``shade``'s specialized variants)."""
+def shade_stage_constant(ids, width, height, rgba_const, color):
+    """Unlit without vertex colours: ``shade_rows_constant`` band by band."""
+    for band in prange((height + BAND_ROWS - 1) // BAND_ROWS):
+        row_min = band * BAND_ROWS
+        shade_rows_constant(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                            rgba_const, color)
+
+
+@parallel_kernel
+def shade_stage_unlit_colors(ids, width, height, faces, clip, colors, color):
+    """Unlit with vertex colours: ``shade_rows_unlit_colors`` band by band."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
     adj = np.empty((n_bands, 3, 3))
     coef = np.empty((n_bands, 5, 3))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        shade_rows_unlit_colors(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                                height, faces, clip, colors, color, adj[band], coef[band])
+
+
+@parallel_kernel
+def shade_stage_lambert(ids, width, height, faces, clip, normals, dir_lights, rgba_const,
+                        color):
+    """Phong reduced to Lambert: ``shade_rows_lambert`` band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
+    coef = np.empty((n_bands, 5, 3))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        shade_rows_lambert(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                           height, faces, clip, normals, dir_lights, rgba_const, color,
+                           adj[band], coef[band])
+
+
+@parallel_kernel
+def shade_stage_phong_runs(ids, width, height, faces, clip, eye, normals, material, lights,
+                           ambient, color):
+    """Phong without vertex colours: ``shade_rows_phong_runs`` band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
+    coef = np.empty((n_bands, 8, 3))
     base = np.empty((n_bands, 4))
     rgba = np.empty((n_bands, 4))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
-        row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        if variant == CONSTANT:
-            shade_rows_constant(row_min, row_max, ids, width, rgba_const, color)
-        elif variant == UNLIT_COLORS:
-            shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, colors,
-                                    color, adj[band], coef[band])
-        elif variant == LAMBERT:
-            shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals,
-                               dir_lights, rgba_const, color, adj[band], coef[band])
-        else:
-            args = (row_min, row_max, ids, width, height, faces, clip, eye, normals, colors,
-                    has_colors, vertex_rgba, material, lights, ambient, color, adj[band],
-                    base[band], rgba[band])
-            if variant == FLAT:
-                shade_rows_flat(*args)
-            elif variant == GOURAUD:
-                shade_rows_gouraud(*args)
-            else:
-                shade_rows_phong(*args)
+        shade_rows_phong_runs(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                              height, faces, clip, eye, normals, material, lights, ambient,
+                              color, adj[band], coef[band], base[band], rgba[band])
+
+
+@parallel_kernel
+def shade_stage_flat(ids, width, height, faces, clip, eye, normals, colors, has_colors,
+                     vertex_rgba, material, lights, ambient, color):
+    """Flat shading with the general lighting: ``shade_rows_flat`` band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
+    base = np.empty((n_bands, 4))
+    rgba = np.empty((n_bands, 4))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        shade_rows_flat(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                        height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
+                        material, lights, ambient, color, adj[band], base[band], rgba[band])
+
+
+@parallel_kernel
+def shade_stage_gouraud(ids, width, height, faces, clip, eye, normals, colors, has_colors,
+                        vertex_rgba, material, lights, ambient, color):
+    """Gouraud shading with the general lighting: ``shade_rows_gouraud`` band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
+    base = np.empty((n_bands, 4))
+    rgba = np.empty((n_bands, 4))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        shade_rows_gouraud(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                           height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
+                           material, lights, ambient, color, adj[band], base[band], rgba[band])
+
+
+@parallel_kernel
+def shade_stage_phong(ids, width, height, faces, clip, eye, normals, colors, has_colors,
+                      vertex_rgba, material, lights, ambient, color):
+    """Phong shading with the general lighting: ``shade_rows_phong`` band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
+    base = np.empty((n_bands, 4))
+    rgba = np.empty((n_bands, 4))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        shade_rows_phong(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                         height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
+                         material, lights, ambient, color, adj[band], base[band], rgba[band])
 
 
 # --- textured, blended and alpha-tested draws (compiled only when such a draw runs) ------
 from .forward import forward_band
 from .fragment import shade_rows_general
-from .shade import LAMBERT_TEXTURED, shade_rows_lambert_textured
+from .shade import shade_rows_lambert_textured
 
 
 @parallel_kernel
-def shade_general_stage(ids, width, height, variant, faces, clip, eye, normals, colors,
-                        has_colors, vertex_rgba, vertex_rest, uvs, material, lights, ambient,
-                        dir_lights, rgba_const, texels, table, tex, color):
-    """Deferred shading of textured draws: the pixels this draw made visible, band by band,
-    with ``shade_rows_lambert_textured`` for ``variant`` LAMBERT_TEXTURED (``rgba_const``
-    its constant term, ``vertex_rest`` (4,) its rest) or else the general kernel for the
-    shading mode ``variant``."""
+def shade_stage_lambert_textured(ids, width, height, faces, clip, normals, dir_lights,
+                                 rgba_const, color, uvs, rest, texels, table, tex):
+    """Lambert with a "modulate" texture (deferred): ``shade_rows_lambert_textured`` band
+    by band; ``rest`` (4,) the lit colour without the diffuse part."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
     adj = np.empty((n_bands, 3, 3))
     coef = np.empty((n_bands, 5, 3))
+    planes = np.empty((n_bands, 3, 3))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        shade_rows_lambert_textured(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids,
+                                    width, height, faces, clip, normals, dir_lights,
+                                    rgba_const, color, adj[band], coef[band], uvs, rest,
+                                    texels, table, tex, planes[band])
+
+
+@parallel_kernel
+def shade_general_stage(ids, width, height, mode, faces, clip, eye, normals, colors,
+                        has_colors, vertex_rgba, vertex_rest, uvs, material, lights, ambient,
+                        texels, table, tex, color):
+    """Deferred shading of the other textured draws: ``shade_rows_general`` for the shading
+    mode ``mode``, band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    adj = np.empty((n_bands, 3, 3))
     planes = np.empty((n_bands, 3, 3))
     lit = np.empty((n_bands, 2, 4))
     base = np.empty((n_bands, 4))
     rgba = np.empty((n_bands, 4))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
-        row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        if variant == LAMBERT_TEXTURED:
-            shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip,
-                                        normals, dir_lights, rgba_const, color, adj[band],
-                                        coef[band], uvs, vertex_rest[0], texels, table, tex,
-                                        planes[band])
-        else:
-            shade_rows_general(row_min, row_max, ids, width, height, variant, faces, clip,
-                               eye, normals, colors, has_colors, vertex_rgba, vertex_rest,
-                               uvs, material, lights, ambient, texels, table, tex, color,
-                               adj[band], planes[band], lit[band], base[band], rgba[band])
+        shade_rows_general(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                           height, mode, faces, clip, eye, normals, colors, has_colors,
+                           vertex_rgba, vertex_rest, uvs, material, lights, ambient, texels,
+                           table, tex, color, adj[band], planes[band], lit[band], base[band],
+                           rgba[band])
 
 
 @parallel_kernel

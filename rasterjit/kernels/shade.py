@@ -47,6 +47,8 @@ CONSTANT = 4
 UNLIT_COLORS = 5
 LAMBERT = 6
 LAMBERT_TEXTURED = 7        # LAMBERT with a "modulate" texture (deferred draws)
+PHONG_RUNS = 8              # Phong without vertex colours: the general lighting per pixel,
+                            # the normal and position from attribute planes set up per run
 # what the untextured Lambert variant passes for the texture it does not read
 NO_TEXELS = np.zeros(4, np.float32)
 NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)
@@ -540,3 +542,51 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
     ``tex`` (``fragment.py``); ``planes`` (3, 3) scratch."""
     lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
                  color, adj, coef, True, uvs, rest, texels, table, tex, planes)
+
+
+@kernel
+def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye, normals,
+                          material, lights, ambient, color, adj, coef, base, rgba):
+    """Phong shading without vertex colours, any lights and reflectance model: per run of
+    one face's pixels in a row, the attribute planes of the eye-space normal (``coef[0:4]``)
+    and position (``coef[4:8]``; ``face_attribute_planes``), then per pixel the
+    perspective-correct normal (renormalized) and position as ratios of planes, lit by
+    ``lit_point`` with the material's diffuse colour. The same lighting as
+    ``shade_rows_phong``, without per-pixel weights and vertex gathers. ``adj`` (3, 3),
+    ``coef`` (8, 3), ``base`` and ``rgba`` (4,) are scratch."""
+    sx = 2.0 / width
+    for ch in range(4):
+        base[ch] = material[3 + ch]
+    coef_n = coef[0:4]
+    coef_p = coef[4:8]
+    for r in range(row_min, row_max + 1):
+        yn = 1.0 - 2.0 * (r + 0.5) / height
+        row_ids = ids[r * width:(r + 1) * width]
+        row_color = color[4 * r * width:4 * (r + 1) * width]
+        c = 0
+        while c < width:
+            f = row_ids[c]
+            end = c + 1
+            while end < width and row_ids[end] == f:
+                end += 1
+            if f >= 0:
+                i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+                face_attribute_planes(clip, i0, i1, i2, normals, 3, adj, coef_n)
+                face_attribute_planes(clip, i0, i1, i2, eye, 3, adj, coef_p)
+                for q in range(c, end):
+                    xn = (q + 0.5) * sx - 1.0
+                    total = coef_n[3, 0] * xn + coef_n[3, 1] * yn + coef_n[3, 2]
+                    scale = 1.0 / total if total != 0.0 else 1.0
+                    nx = (coef_n[0, 0] * xn + coef_n[0, 1] * yn + coef_n[0, 2]) * scale
+                    ny = (coef_n[1, 0] * xn + coef_n[1, 1] * yn + coef_n[1, 2]) * scale
+                    nz = (coef_n[2, 0] * xn + coef_n[2, 1] * yn + coef_n[2, 2]) * scale
+                    length = math.sqrt(nx * nx + ny * ny + nz * nz)
+                    if length > 0.0:
+                        nx, ny, nz = nx / length, ny / length, nz / length
+                    px = (coef_p[0, 0] * xn + coef_p[0, 1] * yn + coef_p[0, 2]) * scale
+                    py = (coef_p[1, 0] * xn + coef_p[1, 1] * yn + coef_p[1, 2]) * scale
+                    pz = (coef_p[2, 0] * xn + coef_p[2, 1] * yn + coef_p[2, 2]) * scale
+                    lit_point(material, lights, ambient, nx, ny, nz, px, py, pz, base, rgba)
+                    for ch in range(4):
+                        row_color[4 * q + ch] = rgba[ch]
+            c = end
