@@ -217,12 +217,11 @@ def shade_stage_lambert(ids, width, height, faces, clip, normals, dir_lights, rg
     """Phong reduced to Lambert: ``shade_rows_lambert`` band by band."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
     adj = np.empty((n_bands, 3, 3))
-    coef = np.empty((n_bands, 5, 3))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_lambert(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                            height, faces, clip, normals, dir_lights, rgba_const, color,
-                           adj[band], coef[band])
+                           adj[band])
 
 
 @parallel_kernel
@@ -230,15 +229,13 @@ def shade_stage_phong_runs(ids, width, height, faces, clip, eye, normals, materi
                            ambient, color):
     """Phong without vertex colours: ``shade_rows_phong_runs`` band by band."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
-    adj = np.empty((n_bands, 3, 3))
-    coef = np.empty((n_bands, 8, 3))
     base = np.empty((n_bands, 4))
     rgba = np.empty((n_bands, 4))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_phong_runs(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                               height, faces, clip, eye, normals, material, lights, ambient,
-                              color, adj[band], coef[band], base[band], rgba[band])
+                              color, base[band], rgba[band])
 
 
 @parallel_kernel
@@ -299,14 +296,13 @@ def shade_stage_lambert_textured(ids, width, height, faces, clip, normals, dir_l
     by band; ``rest`` (4,) the lit colour without the diffuse part."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
     adj = np.empty((n_bands, 3, 3))
-    coef = np.empty((n_bands, 5, 3))
     planes = np.empty((n_bands, 3, 3))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_lambert_textured(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids,
                                     width, height, faces, clip, normals, dir_lights,
-                                    rgba_const, color, adj[band], coef[band], uvs, rest,
-                                    texels, table, tex, planes[band])
+                                    rgba_const, color, adj[band], uvs, rest, texels, table,
+                                    tex, planes[band])
 
 
 @parallel_kernel

@@ -416,6 +416,30 @@ def face_attribute_planes(clip, i0, i1, i2, values, n_values, adj, coef):
         coef[n_values, j] = adj[0, j] + adj[1, j] + adj[2, j]
 
 
+@inline_kernel
+def face_planes3(clip, values, i0, i1, i2):
+    """``face_attribute_planes`` for three columns of ``values``, in scalars (no scratch
+    arrays, so the per-run set-up stays in registers): the planes (cx, cy, c1) of the three
+    attributes, then of the weight sum, as a 12-tuple. Same operations in the same order
+    as ``face_weights_setup`` and ``face_attribute_planes``: bit-identical results."""
+    x0, y0, w0 = clip[i0, 0], clip[i0, 1], clip[i0, 3]
+    x1, y1, w1 = clip[i1, 0], clip[i1, 1], clip[i1, 3]
+    x2, y2, w2 = clip[i2, 0], clip[i2, 1], clip[i2, 3]
+    a0x, a0y, a0c = y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2
+    a1x, a1y, a1c = y2 * w0 - w2 * y0, w2 * x0 - x2 * w0, x2 * y0 - y2 * x0
+    a2x, a2y, a2c = y0 * w1 - w0 * y1, w0 * x1 - x0 * w1, x0 * y1 - y0 * x1
+    u0, u1, u2 = values[i0, 0], values[i1, 0], values[i2, 0]
+    v0, v1, v2 = values[i0, 1], values[i1, 1], values[i2, 1]
+    s0, s1, s2 = values[i0, 2], values[i1, 2], values[i2, 2]
+    return (a0x * u0 + a1x * u1 + a2x * u2, a0y * u0 + a1y * u1 + a2y * u2,
+            a0c * u0 + a1c * u1 + a2c * u2,
+            a0x * v0 + a1x * v1 + a2x * v2, a0y * v0 + a1y * v1 + a2y * v2,
+            a0c * v0 + a1c * v1 + a2c * v2,
+            a0x * s0 + a1x * s1 + a2x * s2, a0y * s0 + a1y * s1 + a2y * s2,
+            a0c * s0 + a1c * s1 + a2c * s2,
+            a0x + a1x + a2x, a0y + a1y + a2y, a0c + a1c + a2c)
+
+
 @kernel
 def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, colors, color,
                             adj, coef):
@@ -447,15 +471,15 @@ def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, c
 
 
 @inline_kernel
-def lambert_run(row_color, c0, c1, sx, yn, coef, lx, ly, lz, kr, kg, kb):
+def lambert_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, kr, kg, kb):
     """One directional light over the run of columns ``c0..c1-1`` of one face: the
-    interpolated normal ``coef @ (xn, yn, 1)`` renormalized (its sign from the weight sum),
-    and ``max(n·l, 0)·K`` added to the colour there. Straight-line code (selects, no
-    branches), so LLVM vectorizes the square root and the division."""
-    ax, bx = coef[0, 0], coef[0, 1] * yn + coef[0, 2]
-    ay, by = coef[1, 0], coef[1, 1] * yn + coef[1, 2]
-    az, bz = coef[2, 0], coef[2, 1] * yn + coef[2, 2]
-    at, bt = coef[3, 0], coef[3, 1] * yn + coef[3, 2]
+    interpolated normal (``planes``: ``face_planes3`` of the normals) renormalized (its sign
+    from the weight sum), and ``max(n·l, 0)·K`` added to the colour there. Straight-line
+    code (selects, no branches), so LLVM vectorizes the square root and the division."""
+    ax, bx = planes[0], planes[1] * yn + planes[2]
+    ay, by = planes[3], planes[4] * yn + planes[5]
+    az, bz = planes[6], planes[7] * yn + planes[8]
+    at, bt = planes[9], planes[10] * yn + planes[11]
     run = row_color[4 * c0:4 * c1]
     for i in range(c1 - c0):
         xn = (c0 + i + 0.5) * sx - 1.0
@@ -476,7 +500,7 @@ def lambert_run(row_color, c0, c1, sx, yn, coef, lx, ly, lz, kr, kg, kb):
 
 @inline_kernel
 def lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
-                 color, adj, coef, textured, uvs, rest, texels, table, tex, planes):
+                 color, adj, textured, uvs, rest, texels, table, tex, planes):
     """The body of ``shade_rows_lambert`` and ``shade_rows_lambert_textured`` (``textured``
     is a constant in each): per run of one face, the constant term, each light's
     vectorized ``lambert_run``, then, when textured, each pixel becomes
@@ -495,15 +519,14 @@ def lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir
             while end < width and row_ids[end] == f:
                 end += 1
             if f >= 0:
-                face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], normals, 3,
-                                      adj, coef)
+                planes3 = face_planes3(clip, normals, faces[f, 0], faces[f, 1], faces[f, 2])
                 for q in range(c, end):
                     row_color[4 * q] = rgba[0]
                     row_color[4 * q + 1] = rgba[1]
                     row_color[4 * q + 2] = rgba[2]
                     row_color[4 * q + 3] = rgba[3]
                 for i in range(n_lights):
-                    lambert_run(row_color, c, end, sx, yn, coef, dir_lights[i, 0],
+                    lambert_run(row_color, c, end, sx, yn, planes3, dir_lights[i, 0],
                                 dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 3],
                                 dir_lights[i, 4], dir_lights[i, 5])
                 if textured:
@@ -521,44 +544,42 @@ def lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir
 
 @kernel
 def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights,
-                       rgba, color, adj, coef):
+                       rgba, color, adj):
     """Phong shading reduced to Lambert (OpenGL 2.1 §2.14.1 with a black specular, only
     directional lights, material colours): ``rgba[:3] + Σ max(n·l, 0)·K`` with the
     interpolated normal renormalized; rows ``row_min..row_max``. ``dir_lights`` (L, 6):
     unit direction towards the light, then K = diffuse·light colour; ``rgba`` (4,): the
-    emission + ambient term and the alpha. ``adj`` (3, 3), ``coef`` (4, 3) are scratch.
+    emission + ambient term and the alpha. ``adj`` (3, 3) is scratch.
     Works run by run (pixels of one face in a row), each light a vectorized loop."""
     lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
-                 color, adj, coef, False, normals, rgba, NO_TEXELS, NO_TABLE, NO_TEX, adj)
+                 color, adj, False, normals, rgba, NO_TEXELS, NO_TABLE, NO_TEX, adj)
 
 
 @kernel
 def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
-                                dir_lights, rgba, color, adj, coef, uvs, rest, texels, table,
-                                tex, planes):
+                                dir_lights, rgba, color, adj, uvs, rest, texels, table, tex,
+                                planes):
     """``shade_rows_lambert`` with a texture modulating the diffuse colour: ``uvs`` (V, 2),
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
     when the ambient colour does not follow the diffuse), the packed texture and its codes
     ``tex`` (``fragment.py``); ``planes`` (3, 3) scratch."""
     lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
-                 color, adj, coef, True, uvs, rest, texels, table, tex, planes)
+                 color, adj, True, uvs, rest, texels, table, tex, planes)
 
 
 @kernel
 def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye, normals,
-                          material, lights, ambient, color, adj, coef, base, rgba):
+                          material, lights, ambient, color, base, rgba):
     """Phong shading without vertex colours, any lights and reflectance model: per run of
-    one face's pixels in a row, the attribute planes of the eye-space normal (``coef[0:4]``)
-    and position (``coef[4:8]``; ``face_attribute_planes``), then per pixel the
+    one face's pixels in a row, the attribute planes of the eye-space normal and position
+    (``face_planes3``), then per pixel the
     perspective-correct normal (renormalized) and position as ratios of planes, lit by
     ``lit_point`` with the material's diffuse colour. The same lighting as
-    ``shade_rows_phong``, without per-pixel weights and vertex gathers. ``adj`` (3, 3),
-    ``coef`` (8, 3), ``base`` and ``rgba`` (4,) are scratch."""
+    ``shade_rows_phong``, without per-pixel weights and vertex gathers. ``base`` and
+    ``rgba`` (4,) are scratch."""
     sx = 2.0 / width
     for ch in range(4):
         base[ch] = material[3 + ch]
-    coef_n = coef[0:4]
-    coef_p = coef[4:8]
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
@@ -571,21 +592,21 @@ def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye
                 end += 1
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-                face_attribute_planes(clip, i0, i1, i2, normals, 3, adj, coef_n)
-                face_attribute_planes(clip, i0, i1, i2, eye, 3, adj, coef_p)
+                n = face_planes3(clip, normals, i0, i1, i2)
+                e = face_planes3(clip, eye, i0, i1, i2)
                 for q in range(c, end):
                     xn = (q + 0.5) * sx - 1.0
-                    total = coef_n[3, 0] * xn + coef_n[3, 1] * yn + coef_n[3, 2]
+                    total = n[9] * xn + n[10] * yn + n[11]
                     scale = 1.0 / total if total != 0.0 else 1.0
-                    nx = (coef_n[0, 0] * xn + coef_n[0, 1] * yn + coef_n[0, 2]) * scale
-                    ny = (coef_n[1, 0] * xn + coef_n[1, 1] * yn + coef_n[1, 2]) * scale
-                    nz = (coef_n[2, 0] * xn + coef_n[2, 1] * yn + coef_n[2, 2]) * scale
+                    nx = (n[0] * xn + n[1] * yn + n[2]) * scale
+                    ny = (n[3] * xn + n[4] * yn + n[5]) * scale
+                    nz = (n[6] * xn + n[7] * yn + n[8]) * scale
                     length = math.sqrt(nx * nx + ny * ny + nz * nz)
                     if length > 0.0:
                         nx, ny, nz = nx / length, ny / length, nz / length
-                    px = (coef_p[0, 0] * xn + coef_p[0, 1] * yn + coef_p[0, 2]) * scale
-                    py = (coef_p[1, 0] * xn + coef_p[1, 1] * yn + coef_p[1, 2]) * scale
-                    pz = (coef_p[2, 0] * xn + coef_p[2, 1] * yn + coef_p[2, 2]) * scale
+                    px = (e[0] * xn + e[1] * yn + e[2]) * scale
+                    py = (e[3] * xn + e[4] * yn + e[5]) * scale
+                    pz = (e[6] * xn + e[7] * yn + e[8]) * scale
                     lit_point(material, lights, ambient, nx, ny, nz, px, py, pz, base, rgba)
                     for ch in range(4):
                         row_color[4 * q + ch] = rgba[ch]
