@@ -215,13 +215,10 @@ def shade_stage_unlit_colors(ids, width, height, faces, clip, colors, color):
 def shade_stage_lambert(ids, width, height, faces, clip, normals, dir_lights, rgba_const,
                         color):
     """Phong reduced to Lambert: ``shade_rows_lambert`` band by band."""
-    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
-    adj = np.empty((n_bands, 3, 3))
-    for band in prange(n_bands):
+    for band in prange((height + BAND_ROWS - 1) // BAND_ROWS):
         row_min = band * BAND_ROWS
         shade_rows_lambert(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
-                           height, faces, clip, normals, dir_lights, rgba_const, color,
-                           adj[band])
+                           height, faces, clip, normals, dir_lights, rgba_const, color)
 
 
 @parallel_kernel

@@ -49,10 +49,6 @@ LAMBERT = 6
 LAMBERT_TEXTURED = 7        # LAMBERT with a "modulate" texture (deferred draws)
 PHONG_RUNS = 8              # Phong without vertex colours: the general lighting per pixel,
                             # the normal and position from attribute planes set up per run
-# what the untextured Lambert variant passes for the texture it does not read
-NO_TEXELS = np.zeros(4, np.float32)
-NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)
-NO_TEX = np.zeros(5, np.int64)
 # reflectance models (``material[15]``), read once per lit point: the branches are uniform
 # over a draw
 REFLECTANCE_MODELS = ("blinn-phong", "phong", "oren-nayar", "cook-torrance")
@@ -499,15 +495,31 @@ def lambert_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, kr, kg, kb):
 
 
 @inline_kernel
-def lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
-                 color, adj, textured, uvs, rest, texels, table, tex, planes):
-    """The body of ``shade_rows_lambert`` and ``shade_rows_lambert_textured`` (``textured``
-    is a constant in each): per run of one face, the constant term, each light's
-    vectorized ``lambert_run``, then, when textured, each pixel becomes
-    ``rest + t·(lit − rest)`` with t the texture's rgba (``fragment.py``: lighting is
-    affine in the diffuse colour; ``rest`` is the part without it)."""
+def lambert_span(row_color, c0, c1, sx, yn, planes3, dir_lights, rgba):
+    """The run ``c0..c1-1`` of one face (normal planes ``planes3``, ``face_planes3``): the
+    constant term ``rgba``, then each light's vectorized ``lambert_run``."""
+    for q in range(c0, c1):
+        row_color[4 * q] = rgba[0]
+        row_color[4 * q + 1] = rgba[1]
+        row_color[4 * q + 2] = rgba[2]
+        row_color[4 * q + 3] = rgba[3]
+    for i in range(dir_lights.shape[0]):
+        lambert_run(row_color, c0, c1, sx, yn, planes3, dir_lights[i, 0], dir_lights[i, 1],
+                    dir_lights[i, 2], dir_lights[i, 3], dir_lights[i, 4], dir_lights[i, 5])
+
+
+@kernel
+def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights,
+                       rgba, color):
+    """Phong shading reduced to Lambert (OpenGL 2.1 §2.14.1 with a black specular, only
+    directional lights, material colours): ``rgba[:3] + Σ max(n·l, 0)·K`` with the
+    interpolated normal renormalized; rows ``row_min..row_max``. ``dir_lights`` (L, 6):
+    unit direction towards the light, then K = diffuse·light colour; ``rgba`` (4,): the
+    emission + ambient term and the alpha. Works run by run (pixels of one face in a row),
+    each light a vectorized loop. (Its own loop rather than the textured kernel's with the
+    texture switched off: inlined, the unused sampling code made this kernel's cold compile
+    many times longer.)"""
     sx = 2.0 / width
-    n_lights = dir_lights.shape[0]
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
@@ -520,39 +532,8 @@ def lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir
                 end += 1
             if f >= 0:
                 planes3 = face_planes3(clip, normals, faces[f, 0], faces[f, 1], faces[f, 2])
-                for q in range(c, end):
-                    row_color[4 * q] = rgba[0]
-                    row_color[4 * q + 1] = rgba[1]
-                    row_color[4 * q + 2] = rgba[2]
-                    row_color[4 * q + 3] = rgba[3]
-                for i in range(n_lights):
-                    lambert_run(row_color, c, end, sx, yn, planes3, dir_lights[i, 0],
-                                dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 3],
-                                dir_lights[i, 4], dir_lights[i, 5])
-                if textured:
-                    face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], uvs, 2,
-                                          adj, planes)
-                    for q in range(c, end):
-                        tr, tg, tb, ta = sample_at(texels, table, tex, planes,
-                                                   (q + 0.5) * sx - 1.0, yn, width, height)
-                        row_color[4 * q] = rest[0] + tr * (row_color[4 * q] - rest[0])
-                        row_color[4 * q + 1] = rest[1] + tg * (row_color[4 * q + 1] - rest[1])
-                        row_color[4 * q + 2] = rest[2] + tb * (row_color[4 * q + 2] - rest[2])
-                        row_color[4 * q + 3] *= ta
+                lambert_span(row_color, c, end, sx, yn, planes3, dir_lights, rgba)
             c = end
-
-
-@kernel
-def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights,
-                       rgba, color, adj):
-    """Phong shading reduced to Lambert (OpenGL 2.1 §2.14.1 with a black specular, only
-    directional lights, material colours): ``rgba[:3] + Σ max(n·l, 0)·K`` with the
-    interpolated normal renormalized; rows ``row_min..row_max``. ``dir_lights`` (L, 6):
-    unit direction towards the light, then K = diffuse·light colour; ``rgba`` (4,): the
-    emission + ambient term and the alpha. ``adj`` (3, 3) is scratch.
-    Works run by run (pixels of one face in a row), each light a vectorized loop."""
-    lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
-                 color, adj, False, normals, rgba, NO_TEXELS, NO_TABLE, NO_TEX, adj)
 
 
 @kernel
@@ -562,9 +543,33 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
     """``shade_rows_lambert`` with a texture modulating the diffuse colour: ``uvs`` (V, 2),
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
     when the ambient colour does not follow the diffuse), the packed texture and its codes
-    ``tex`` (``fragment.py``); ``planes`` (3, 3) scratch."""
-    lambert_rows(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights, rgba,
-                 color, adj, True, uvs, rest, texels, table, tex, planes)
+    ``tex`` (``fragment.py``); ``adj`` and ``planes`` (3, 3) scratch. Per run of one face,
+    ``lambert_span``, then each pixel becomes ``rest + t·(lit − rest)`` with t the
+    texture's rgba (``fragment.py``: lighting is affine in the diffuse colour)."""
+    sx = 2.0 / width
+    for r in range(row_min, row_max + 1):
+        yn = 1.0 - 2.0 * (r + 0.5) / height
+        row_ids = ids[r * width:(r + 1) * width]
+        row_color = color[4 * r * width:4 * (r + 1) * width]
+        c = 0
+        while c < width:
+            f = row_ids[c]
+            end = c + 1
+            while end < width and row_ids[end] == f:
+                end += 1
+            if f >= 0:
+                planes3 = face_planes3(clip, normals, faces[f, 0], faces[f, 1], faces[f, 2])
+                lambert_span(row_color, c, end, sx, yn, planes3, dir_lights, rgba)
+                face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], uvs, 2,
+                                      adj, planes)
+                for q in range(c, end):
+                    tr, tg, tb, ta = sample_at(texels, table, tex, planes,
+                                               (q + 0.5) * sx - 1.0, yn, width, height)
+                    row_color[4 * q] = rest[0] + tr * (row_color[4 * q] - rest[0])
+                    row_color[4 * q + 1] = rest[1] + tg * (row_color[4 * q + 1] - rest[1])
+                    row_color[4 * q + 2] = rest[2] + tb * (row_color[4 * q + 2] - rest[2])
+                    row_color[4 * q + 3] *= ta
+            c = end
 
 
 @kernel
