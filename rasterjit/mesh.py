@@ -233,6 +233,82 @@ class Mesh:
             colors = np.asarray(visual.vertex_colors, np.float64) / 255.0
         return Mesh(verts, faces, normals, uvs, colors)
 
+    def subdivide(self, rounds=1):
+        """A new Mesh with every triangle split into four, ``rounds`` times (midpoint, or
+        1-to-4, subdivision: positions are not smoothed).
+
+        Each edge gets one new vertex at its midpoint, shared by the faces on both sides,
+        so a watertight mesh stays watertight. Face (a, b, c) with edge midpoints ab, bc,
+        ca becomes (a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca), in that order and
+        with the same winding; the original vertices keep their indices and the midpoints
+        follow, ordered by edge (smaller vertex index, then larger). Normals, uvs and
+        colours are averaged over the edge (normals renormalized; a midpoint of opposite
+        normals gets (0, 0, 0)). Each round has V + E vertices and 4·M faces (E edges).
+        """
+        rounds = v.integer(rounds, "rounds", minimum=0)
+        mesh = self
+        for _ in range(rounds):
+            mesh = mesh._subdivided_once()
+        return mesh
+
+    def _subdivided_once(self):
+        n, m = self.n_vertices, self.n_faces
+        if m == 0:
+            return self
+        # budget: the result (vertices at most V + 3M, faces 4M) and the edge temporaries
+        per_vertex = 4 * (3 + sum(a.shape[1] for a in (self._normals, self._uvs, self._colors)
+                                  if a is not None))
+        index = 8 if n + 3 * m >= INT32_VERTEX_LIMIT else 4
+        v.check_memory((n + 3 * m) * per_vertex + 12 * m * index + 3 * m * 8 * 4,
+                       f"subdividing {m} triangles into {4 * m}")
+        faces = self._faces
+        lo = np.empty((m, 3), np.int64)          # edges ab, bc, ca as (smaller, larger)
+        hi = np.empty((m, 3), np.int64)
+        for j in range(3):
+            a, b = faces[:, j], faces[:, (j + 1) % 3]
+            np.minimum(a, b, out=lo[:, j])
+            np.maximum(a, b, out=hi[:, j])
+        key = lo.reshape(-1)
+        key *= n
+        key += hi.reshape(-1)                    # < V**2 < 2**63
+        del lo, hi
+        edges, inverse = np.unique(key, return_inverse=True)
+        del key
+        ends = np.empty((edges.shape[0], 2), np.int64)
+        np.floor_divide(edges, n, out=ends[:, 0])
+        np.subtract(edges, ends[:, 0] * n, out=ends[:, 1])
+        del edges
+        n_new = n + ends.shape[0]
+        dtype = np.int32 if n_new < INT32_VERTEX_LIMIT else np.int64
+        mid = (inverse.reshape(m, 3) + n).astype(dtype)   # the midpoints of ab, bc, ca
+        del inverse
+        f = faces.astype(dtype, copy=False)
+        out = np.empty((m, 4, 3), dtype)
+        out[:, 0, 0], out[:, 0, 1], out[:, 0, 2] = f[:, 0], mid[:, 0], mid[:, 2]
+        out[:, 1, 0], out[:, 1, 1], out[:, 1, 2] = mid[:, 0], f[:, 1], mid[:, 1]
+        out[:, 2, 0], out[:, 2, 1], out[:, 2, 2] = mid[:, 2], mid[:, 1], f[:, 2]
+        out[:, 3] = mid
+        del mid
+
+        def midpoints(arr, unit=False):
+            if arr is None:
+                return None
+            res = np.empty((n_new, arr.shape[1]), np.float32)
+            res[:n] = arr
+            half = res[n:]
+            np.add(arr[ends[:, 0]], arr[ends[:, 1]], out=half)
+            if unit:
+                length = np.sqrt(np.einsum("ij,ij->i", half, half))
+                np.divide(half, length[:, None], out=half, where=length[:, None] > 0)
+                half[length == 0] = 0.0
+            else:
+                half *= np.float32(0.5)
+            return res
+
+        return Mesh._trusted(midpoints(self._vertices), out.reshape(4 * m, 3),
+                             midpoints(self._normals, unit=True), midpoints(self._uvs),
+                             midpoints(self._colors))
+
     def flipped(self):
         """A new Mesh with every face's winding reversed and stored normals negated: for
         models whose faces wind clockwise seen from outside (their normals point in)."""

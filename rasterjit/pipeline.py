@@ -37,6 +37,10 @@ _NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)  # (read-only, as a Texture's arr
 _NO_TEXELS.setflags(write=False)               # both share one compiled signature)
 _NO_TABLE.setflags(write=False)
 CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
+# Faces set up, binned and rasterized at a time: the records (68 bytes a slot) and band
+# lists are sized to a batch, not to the mesh; the depth buffer and the visible ids carry
+# over from batch to batch, and shading runs once (images identical to one batch).
+_BATCH_FACES = 1 << 20
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
@@ -189,22 +193,27 @@ class Pipeline:
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         clock = _StageClock()
+        passed = 0
+        n_records = 0
         with parallel_section(), thread_count(self.threads):
             frame.vertex_stage()
             clock.lap("vertex")
-            frame.setup_stage()
-            clock.lap("setup")
-            frame.bin_stage()
-            clock.lap("bin")
-            if frame.forward:
-                passed = frame.forward_stage()
-                clock.lap("raster+shade")
-            else:
-                passed = frame.raster_stage(bool(depth_write))
-                clock.lap("raster")
+            for f0 in range(0, mesh.n_faces, _BATCH_FACES):     # faces in submission order
+                frame.setup_stage(f0, min(mesh.n_faces, f0 + _BATCH_FACES))
+                n_records += frame.n_records
+                clock.lap("setup")
+                frame.bin_stage()
+                clock.lap("bin")
+                if frame.forward:
+                    passed += frame.forward_stage()
+                    clock.lap("raster+shade")
+                else:
+                    passed += frame.raster_stage(bool(depth_write), f0 == 0)
+                    clock.lap("raster")
+            if not frame.forward:
                 frame.shade_stage()
                 clock.lap("shade")
-        self.stats = {"triangles": frame.n_records, "fragments": int(passed), "ms": clock.ms}
+        self.stats = {"triangles": n_records, "fragments": int(passed), "ms": clock.ms}
         return int(passed)
 
     def draw_lines(self, segments, color=(1.0, 1.0, 1.0), model=None, depth_bias=1e-4,
@@ -251,7 +260,8 @@ def _mesh_edges(mesh):
 
 
 class _StageClock:
-    """Wall time per stage of the last draw, in milliseconds (``Pipeline.stats["ms"]``)."""
+    """Wall time per stage of the last draw, in milliseconds (``Pipeline.stats["ms"]``),
+    summed over the batches of faces."""
 
     def __init__(self):
         self.ms = {}
@@ -259,7 +269,7 @@ class _StageClock:
 
     def lap(self, stage):
         now = time.perf_counter()
-        self.ms[stage] = (now - self._last) * 1e3
+        self.ms[stage] = self.ms.get(stage, 0.0) + (now - self._last) * 1e3
         self._last = now
 
 
@@ -349,16 +359,17 @@ class _DrawState:
                                         self.lights, self.light_model, self.vertex_rest,
                                         self.chunks)
 
-    def setup_stage(self):
-        faces = self.mesh.faces
+    def setup_stage(self, f0, f1):
+        """Set up faces ``f0..f1-1`` (a batch: the records hold one batch at a time)."""
+        faces = self.mesh.faces[f0:f1]
         m = faces.shape[0]
         n_bands = (self.height + BAND_ROWS - 1) // BAND_ROWS
         self.counts = self._buffer("counts", (self.chunks, n_bands), np.int64)
         self._records(m + 64 + m // 64)
-        args = (faces, self.clip, self.codes, self.guard, self.width, self.height,
+        args = (faces, f0, self.clip, self.codes, self.guard, self.width, self.height,
                 CULL_MODES[self.pipe.cull], self.pipe.front_face == "ccw")
-        result = parallel.setup_stage(faces, self.clip, self.codes, self.win_xy, self.win_z,
-                                      *args[3:], *self.records, self.counts)
+        result = parallel.setup_stage(faces, f0, self.clip, self.codes, self.win_xy,
+                                      self.win_z, *args[4:], *self.records, self.counts)
         self.n_records = int(result[:, 0].sum())     # screen triangles kept
         pieces = result[:, 1]
         n_pieces = int(pieces.sum())
@@ -373,8 +384,8 @@ class _DrawState:
     def _records(self, capacity, keep=0):
         """Record arrays (layout in ``kernels/setup.py``) for ``capacity`` slots, keeping
         the first ``keep`` slots of the current ones."""
-        old = getattr(self, "records", ())
-        suffix = "_grown" if old else ""       # growing must not overwrite what it copies
+        old = getattr(self, "records", ()) if keep else ()
+        suffix = "_grown" if keep else ""      # growing must not overwrite what it copies
         new = (self._buffer("rec_face" + suffix, capacity, np.int32),
                self._buffer("rec_fx" + suffix, (capacity, 3), np.int32),
                self._buffer("rec_fy" + suffix, (capacity, 3), np.int32),
@@ -389,7 +400,8 @@ class _DrawState:
         self.items, self.band_start = parallel.bin_stage(self.rec_face, self.rec_box,
                                                          self.n_slots, self.counts)
 
-    def raster_stage(self, depth_write):
+    def raster_stage(self, depth_write, first):
+        """Rasterize the batch's records; the ``first`` batch also sets every id."""
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
@@ -400,10 +412,10 @@ class _DrawState:
             bounds = self._buffer("bounds", (self.threads, BAND_ROWS * n_segments), np.uint64)
             return parallel.raster_stage_less(self.items, self.band_start, *self.records,
                                               depth.view(np.int32), self.ids, self.width,
-                                              self.height, vis, bounds)
+                                              self.height, vis, bounds, first)
         return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
                                      self.ids, self.width, self.height, func,
-                                     bool(depth_write))
+                                     bool(depth_write), first)
 
     def fragment_state(self, material, blend, alpha_ref, depth_write):
         """What the general fragment path needs: the texture's packed arrays and codes, the

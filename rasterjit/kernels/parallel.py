@@ -67,11 +67,12 @@ def lighting_stage(eye, normals, colors, has_colors, material, lights, ambient, 
 
 
 @parallel_kernel
-def setup_stage(faces, clip, codes, win_xy, win_z, guard, width, height, cull, ccw_front,
+def setup_stage(faces, base, clip, codes, win_xy, win_z, guard, width, height, cull, ccw_front,
                 rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
-    """First setup pass: chunk ``i`` of the faces writes their slots and its row of the band
-    ``counts`` (chunks, bands). Returns (chunks, 2) int64: triangles kept, and pieces of
-    its clipped faces."""
+    """First setup pass over ``faces`` (a batch: the mesh's faces from id ``base`` on):
+    chunk ``i`` of the faces writes their slots and its row of the band ``counts``
+    (chunks, bands). Returns (chunks, 2) int64: triangles kept, and pieces of its clipped
+    faces."""
     m = faces.shape[0]
     n_chunks = counts.shape[0]
     result = np.zeros((n_chunks, 2), np.int64)
@@ -80,7 +81,7 @@ def setup_stage(faces, clip, codes, win_xy, win_z, guard, width, height, cull, c
     for chunk in prange(n_chunks):
         counts[chunk, :] = 0
         kept, pieces = setup_faces(faces, chunk * m // n_chunks, (chunk + 1) * m // n_chunks,
-                                   clip, codes, win_xy, win_z, guard, width, height, cull,
+                                   base, clip, codes, win_xy, win_z, guard, width, height, cull,
                                    ccw_front, poly[chunk], scratch[chunk], rec_face, rec_fx,
                                    rec_fy, rec_z, rec_box, counts[chunk])
         result[chunk, 0] = kept
@@ -89,7 +90,7 @@ def setup_stage(faces, clip, codes, win_xy, win_z, guard, width, height, cull, c
 
 
 @parallel_kernel
-def clipped_stage(faces, clip, codes, guard, width, height, cull, ccw_front, starts,
+def clipped_stage(faces, base, clip, codes, guard, width, height, cull, ccw_front, starts,
                   rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
     """Second setup pass (only when faces were clipped): chunk ``i`` writes the pieces of
     its clipped faces from slot ``starts[i]`` on. Returns the pieces kept."""
@@ -100,7 +101,7 @@ def clipped_stage(faces, clip, codes, guard, width, height, cull, ccw_front, sta
     scratch = np.empty((n_chunks, MAX_POLY, 4))
     for chunk in prange(n_chunks):
         kept[chunk] = setup_clipped(faces, chunk * m // n_chunks, (chunk + 1) * m // n_chunks,
-                                    starts[chunk], clip, codes, guard, width, height, cull,
+                                    base, starts[chunk], clip, codes, guard, width, height, cull,
                                     ccw_front, poly[chunk], scratch[chunk], rec_face, rec_fx,
                                     rec_fy, rec_z, rec_box, counts[chunk])
     return kept.sum()
@@ -123,12 +124,13 @@ def bin_stage(rec_face, rec_box, n_slots, counts):
 
 @parallel_kernel
 def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth_bits,
-                      ids, width, height, vis, bounds):
+                      ids, width, height, vis, bounds, first):
     """Depth test "less" with depth writes: worker ``t`` takes bands t, t + T, ... (T =
     ``vis.shape[0]`` workers), each copied into the worker's visibility words ``vis[t]``
     (segment bounds ``bounds[t]``), rasterized there and copied back into ``depth_bits``
-    (the float32 depth buffer viewed as int32) and ``ids``. Returns the fragments that
-    passed the depth test."""
+    (the float32 depth buffer viewed as int32) and ``ids``. A later batch of a draw (not
+    ``first``) skips the bands it has no records in; the first sets every band's ids.
+    Returns the fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     n_workers = vis.shape[0]
     n_segments = bounds.shape[1] // BAND_ROWS
@@ -139,28 +141,34 @@ def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_bo
             row_max = min(height - 1, row_min + BAND_ROWS - 1)
             p0 = row_min * width
             n = (row_max - row_min + 1) * width
+            if band_start[band] == band_start[band + 1]:
+                if first:
+                    ids[p0:p0 + n] = -1
+                continue
             pack_words(depth_bits, p0, n, vis[t], bounds[t])
             passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
                                           band_start[band + 1], rec_face, rec_fx, rec_fy,
                                           rec_z, rec_box, vis[t], width, bounds[t],
                                           n_segments)
-            unpack_words(vis[t], p0, n, depth_bits, ids)
+            unpack_words(vis[t], p0, n, depth_bits, ids, first)
     return passed.sum()
 
 
 @parallel_kernel
 def raster_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth, ids,
-                 width, height, depth_func, depth_write):
-    """Any other depth state: every band in parallel (each first clears its rows of ``ids``
-    to -1); returns the fragments that passed the depth test."""
+                 width, height, depth_func, depth_write, first):
+    """Any other depth state: every band in parallel (in the ``first`` batch of a draw each
+    first clears its rows of ``ids`` to -1); returns the fragments that passed the depth
+    test."""
     n_bands = band_start.shape[0] - 1
     passed = np.zeros(n_bands, np.int64)
     edges = np.empty((n_bands, 9), np.int64)
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        for p in range(row_min * width, (row_max + 1) * width):
-            ids[p] = -1
+        if first:
+            for p in range(row_min * width, (row_max + 1) * width):
+                ids[p] = -1
         passed[band] = raster_band_generic(row_min, row_max, items, band_start[band],
                                            band_start[band + 1], rec_face, rec_fx, rec_fy,
                                            rec_z, rec_box, depth, ids, width, depth_func,

@@ -14,6 +14,10 @@ to positive doubled area, ``rec_z[k]`` = (za, zx, zy) with window depth
 ``z = za + zx·px + zy·py`` at pixel position (px, py), and ``rec_box[k]`` = (c0, c1, r0, r1),
 the inclusive pixel columns and rows its centres can touch, clipped to the viewport.
 
+A draw may set up its faces in batches (consecutive runs of faces, each set up, binned and
+rasterized before the next, so the records only need room for one batch); within a batch,
+slot f is the batch's face f and ``rec_face`` holds the mesh's face id.
+
 Setup is one pass over the faces for the common case: face f's record is slot f, written
 only when the triangle survives rejection, culling and the empty-box test (else just
 ``rec_face[f] = -1``), and the band counts of the binning stage are added on the way. A face
@@ -136,11 +140,13 @@ def clipped_polygon(faces, f, clip, guard, needs, poly, scratch):
 
 
 @kernel
-def setup_faces(faces, f0, f1, clip, codes, win_xy, win_z, guard, width, height, cull,
+def setup_faces(faces, f0, f1, base, clip, codes, win_xy, win_z, guard, width, height, cull,
                 ccw_front, poly, scratch, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
-    """First pass over faces ``f0..f1-1``: trivial reject from the outcodes, then face f
-    that needs no clipping becomes record f (from the vertex stage's snapped window
-    coordinates ``win_xy``, ``win_z``); a face that needs clipping is marked -2.
+    """First pass over faces ``f0..f1-1`` (rows of ``faces``, which start at face id
+    ``base`` of the mesh): trivial reject from the outcodes, then face f that needs no
+    clipping becomes record f with ``rec_face[f] = base + f`` (from the vertex stage's
+    snapped window coordinates ``win_xy``, ``win_z``); a face that needs clipping is marked
+    -2.
     ``counts`` (bands,) receives the band counts. Returns (triangles kept, pieces the
     clipped faces yield: the records ``setup_clipped`` will write)."""
     pieces = 0
@@ -160,8 +166,8 @@ def setup_faces(faces, f0, f1, clip, codes, win_xy, win_z, guard, width, height,
                 np.int64(win_xy[i0, 0]), np.int64(win_xy[i0, 1]), win_z[i0],
                 np.int64(win_xy[i1, 0]), np.int64(win_xy[i1, 1]), win_z[i1],
                 np.int64(win_xy[i2, 0]), np.int64(win_xy[i2, 1]), win_z[i2],
-                width, height, cull, ccw_front, f, f, rec_face, rec_fx, rec_fy, rec_z, rec_box,
-                counts)
+                width, height, cull, ccw_front, base + f, f, rec_face, rec_fx, rec_fy, rec_z,
+                rec_box, counts)
         else:
             n = clipped_polygon(faces, f, clip, guard, needs, poly, scratch)
             rec_face[f] = CLIPPED if n >= 3 else NOTHING
@@ -172,11 +178,11 @@ def setup_faces(faces, f0, f1, clip, codes, win_xy, win_z, guard, width, height,
 
 
 @kernel
-def setup_clipped(faces, f0, f1, k0, clip, codes, guard, width, height, cull, ccw_front,
+def setup_clipped(faces, f0, f1, base, k0, clip, codes, guard, width, height, cull, ccw_front,
                   poly, scratch, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
-    """Second pass over faces ``f0..f1-1``: the fan of pieces of every face marked -2, as
-    records from ``k0`` on (``rec_box[f, :2]`` = where they start, how many). Returns how
-    many pieces were kept."""
+    """Second pass over faces ``f0..f1-1`` (face ids from ``base``, as ``setup_faces``): the
+    fan of pieces of every face marked -2, as records from ``k0`` on (``rec_box[f, :2]`` =
+    where they start, how many). Returns how many pieces were kept."""
     k = k0
     kept = 0
     for f in range(f0, f1):
@@ -187,8 +193,8 @@ def setup_clipped(faces, f0, f1, k0, clip, codes, guard, width, height, cull, cc
         rec_box[f, 0] = k
         rec_box[f, 1] = n - 2
         for t in range(n - 2):
-            kept += setup_piece(poly, t + 1, width, height, cull, ccw_front, f, k, rec_face,
-                                rec_fx, rec_fy, rec_z, rec_box, counts)
+            kept += setup_piece(poly, t + 1, width, height, cull, ccw_front, base + f, k,
+                                rec_face, rec_fx, rec_fy, rec_z, rec_box, counts)
             k += 1
     return kept
 

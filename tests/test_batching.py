@@ -1,0 +1,116 @@
+"""Draws set up, binned and rasterized in batches of faces (``pipeline._BATCH_FACES``) give
+the images, depth, fragment counts and screen-triangle counts of one batch, bit for bit."""
+import numpy as np
+import pytest
+
+import rasterjit as rj
+from rasterjit import pipeline
+
+DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
+
+
+def scene_pipe(w=160, h=120):
+    pipe = rj.Pipeline(w, h, background=(0.1, 0.2, 0.3, 1.0))
+    pipe.view = rj.look_at((0, 0.3, 2.2), (0, 0, 0), (0, 1, 0))
+    pipe.projection = rj.perspective(50, w / h, 0.5, 10)
+    pipe.lights = [rj.AmbientLight((0.1, 0.1, 0.1)), rj.DirectionalLight((-1, -1, -1), (1, 1, 1))]
+    return pipe
+
+
+def shuffled_sphere(n=3000, seed=1):
+    """A sphere with its faces in random order (batches then cover the whole image, and
+    faces of one batch overlap those of others)."""
+    mesh = rj.shapes.sphere_with_triangles(n)
+    order = np.random.default_rng(seed).permutation(mesh.n_faces)
+    return rj.Mesh(mesh.vertices, mesh.faces[order], mesh.normals, mesh.uvs)
+
+
+def random_triangles(seed, n=400):
+    """Random triangles in front of and crossing the near plane (many are clipped), with
+    repeated depths so ties happen."""
+    rng = np.random.default_rng(seed)
+    tris = rng.uniform([-2, -2, -4], [2, 2, 2.2], size=(n, 3, 3))
+    tris[::3, :, 2] = np.round(tris[::3, :, 2])                 # coplanar in z: depth ties
+    tris[1::7] = tris[::7][:len(tris[1::7])]                   # exact duplicates later on
+    colors = rng.uniform(0, 1, (3 * n, 4))
+    return rj.Mesh(tris.reshape(-1, 3), np.arange(3 * n).reshape(n, 3), colors=colors)
+
+
+def draw_both(monkeypatch, meshes, batch, setup=None, **draw):
+    """Draw ``meshes`` (one after the other, into one pipeline) unbatched and in batches of
+    ``batch`` faces; returns both (colour, depth, stats list)."""
+    out = []
+    for size in (1 << 40, batch):
+        monkeypatch.setattr(pipeline, "_BATCH_FACES", size)
+        pipe = scene_pipe()
+        if setup:
+            setup(pipe)
+        stats = []
+        for mesh, kw in meshes:
+            pipe.draw(mesh, **{**draw, **kw})
+            stats.append({k: pipe.stats[k] for k in ("triangles", "fragments")})
+        out.append((pipe.color.copy(), pipe.depth.copy(), stats))
+    return out
+
+
+def assert_same(a, b):
+    np.testing.assert_array_equal(a[0], b[0])
+    np.testing.assert_array_equal(a[1], b[1])
+    assert a[2] == b[2]
+
+
+@pytest.mark.parametrize("batch", [1, 7, 250])
+def test_phong_sphere_batches_identical(monkeypatch, batch):
+    a, b = draw_both(monkeypatch, [(shuffled_sphere(), {})], batch, shading="phong")
+    assert (a[1] < 1).mean() > 0.2          # the sphere covers a good part of the frame
+    assert_same(a, b)
+
+
+@pytest.mark.parametrize("func", DEPTH_FUNCS)
+def test_depth_functions_batches_identical(monkeypatch, func):
+    """Two draws: the second with ``func`` over the first's depth (ties, clipped faces)."""
+    first = random_triangles(3)
+    meshes = (first, rj.Mesh.merge([random_triangles(4, 300), first.submesh(np.arange(100))]))
+    a_b = []
+    for size in (1 << 40, 13):
+        monkeypatch.setattr(pipeline, "_BATCH_FACES", size)
+        pipe = scene_pipe()
+        stats = []
+        pipe.draw(meshes[0], shading="unlit")
+        stats.append(pipe.stats["fragments"])
+        pipe.depth_func = func
+        pipe.draw(meshes[1], shading="gouraud")
+        stats.append(pipe.stats["fragments"])
+        stats.append(pipe.stats["triangles"])
+        a_b.append((pipe.color.copy(), pipe.depth.copy(), stats))
+    assert a_b[0][2][1] > 0 or func == "never"
+    assert_same(*a_b)
+
+
+@pytest.mark.parametrize("depth_write", [True, False])
+@pytest.mark.parametrize("cull", ["none", "back"])
+def test_clipped_triangles_and_depth_write_batches_identical(monkeypatch, depth_write, cull):
+    def setup(pipe):
+        pipe.cull = cull
+    a, b = draw_both(monkeypatch, [(random_triangles(5), {}), (random_triangles(6), {})], 9,
+                     setup=setup, shading="unlit", depth_write=depth_write)
+    assert a[2][0]["triangles"] > 400 if cull == "none" else True   # clipping made pieces
+    assert_same(a, b)
+
+
+@pytest.mark.parametrize("blend, alpha_test", [("over", None), ("add", None), (None, 0.5)])
+def test_forward_path_batches_identical(monkeypatch, blend, alpha_test):
+    mat = rj.Material(diffuse=(0.8, 0.5, 0.2, 0.6))
+    meshes = [(shuffled_sphere(2000, 2), {}), (random_triangles(7), {"shading": "unlit"})]
+    a, b = draw_both(monkeypatch, meshes, 11, material=mat, blend=blend,
+                     alpha_test=alpha_test)
+    assert_same(a, b)
+
+
+def test_textured_and_flat_batches_identical(monkeypatch):
+    tex = rj.Texture(np.random.default_rng(0).uniform(0, 1, (16, 16, 4)).astype(np.float32))
+    meshes = [(shuffled_sphere(2500, 3), {"material": rj.Material(texture=tex)}),
+              (shuffled_sphere(1500, 4), {"shading": "flat",
+                                          "model": rj.translate(0.3, 0.2, 0.5)})]
+    a, b = draw_both(monkeypatch, meshes, 100)
+    assert_same(a, b)
