@@ -208,7 +208,8 @@ class Pipeline:
                     passed += frame.forward_stage()
                     clock.lap("raster+shade")
                 else:
-                    passed += frame.raster_stage(bool(depth_write), f0 == 0)
+                    passed += frame.raster_stage(bool(depth_write), f0 == 0,
+                                                 f0 + _BATCH_FACES >= mesh.n_faces)
                     clock.lap("raster")
             if not frame.forward:
                 frame.shade_stage()
@@ -397,22 +398,38 @@ class _DrawState:
         self.rec_face, self.rec_fx, self.rec_fy, self.rec_z, self.rec_box = new
 
     def bin_stage(self):
-        self.items, self.band_start = parallel.bin_stage(self.rec_face, self.rec_box,
-                                                         self.n_slots, self.counts)
+        self.items = self._buffer("items", int(self.counts.sum()), np.int32)
+        self.band_start = parallel.bin_stage(self.rec_face, self.rec_box, self.n_slots,
+                                             self.counts, self.items)
 
-    def raster_stage(self, depth_write, first):
-        """Rasterize the batch's records; the ``first`` batch also sets every id."""
+    def raster_stage(self, depth_write, first, last):
+        """Rasterize the batch's records (``first``, ``last``: the draw's first and last
+        batch). "less" with depth writes works on visibility words (``kernels/raster.py``):
+        per worker and band when the draw is one batch, else on words for the whole frame,
+        packed before the first batch and unpacked after the last."""
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
         if func == DEPTH_LESS and depth_write:
-            vis = self._buffer("vis", (self.threads, BAND_ROWS * self.width + VIS_PAD),
-                               np.uint64)
             n_segments = (self.width + SEGMENT - 1) // SEGMENT
-            bounds = self._buffer("bounds", (self.threads, BAND_ROWS * n_segments), np.uint64)
-            return parallel.raster_stage_less(self.items, self.band_start, *self.records,
-                                              depth.view(np.int32), self.ids, self.width,
-                                              self.height, vis, bounds, first)
+            rows = self.threads
+            if not (first and last):
+                rows = (self.height + BAND_ROWS - 1) // BAND_ROWS
+            vis = self._buffer("vis", (rows, BAND_ROWS * self.width + VIS_PAD), np.uint64)
+            bounds = self._buffer("bounds", (rows, BAND_ROWS * n_segments), np.uint64)
+            if first and last:
+                return parallel.raster_stage_less(self.items, self.band_start, *self.records,
+                                                  depth.view(np.int32), self.ids, self.width,
+                                                  self.height, vis, bounds)
+            if first:
+                parallel.pack_stage(depth.view(np.int32), self.width, self.height, vis, bounds)
+            passed = parallel.raster_stage_words(self.items, self.band_start, *self.records,
+                                                 self.width, self.height, vis, bounds,
+                                                 self.threads)
+            if last:
+                parallel.unpack_stage(vis, depth.view(np.int32), self.ids, self.width,
+                                      self.height)
+            return passed
         return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
                                      self.ids, self.width, self.height, func,
                                      bool(depth_write), first)

@@ -108,29 +108,28 @@ def clipped_stage(faces, base, clip, codes, guard, width, height, cull, ccw_fron
 
 
 @parallel_kernel
-def bin_stage(rec_face, rec_box, n_slots, counts):
-    """Band lists of the records in submission order, from the band ``counts`` (chunks,
-    bands) of the setup stage over slots ``0..n_slots-1``: returns (items, band_start)."""
+def bin_stage(rec_face, rec_box, n_slots, counts, items):
+    """Band lists of the records in submission order into ``items`` (as many as ``counts``
+    adds up to), from the band ``counts`` (chunks, bands) of the setup stage over slots
+    ``0..n_slots-1``: returns band_start, where each band's list begins."""
     n_chunks, n_bands = counts.shape
     offsets = np.empty((n_chunks, n_bands), np.int64)
     band_start = np.empty(n_bands + 1, np.int64)
-    total = bin_offsets(counts, offsets, band_start)
-    items = np.empty(total, np.int32)
+    bin_offsets(counts, offsets, band_start)
     for chunk in prange(n_chunks):
         fill_bins(rec_face, rec_box, chunk * n_slots // n_chunks,
                   (chunk + 1) * n_slots // n_chunks, offsets[chunk], items)
-    return items, band_start
+    return band_start
 
 
 @parallel_kernel
 def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth_bits,
-                      ids, width, height, vis, bounds, first):
-    """Depth test "less" with depth writes: worker ``t`` takes bands t, t + T, ... (T =
-    ``vis.shape[0]`` workers), each copied into the worker's visibility words ``vis[t]``
-    (segment bounds ``bounds[t]``), rasterized there and copied back into ``depth_bits``
-    (the float32 depth buffer viewed as int32) and ``ids``. A later batch of a draw (not
-    ``first``) skips the bands it has no records in; the first sets every band's ids.
-    Returns the fragments that passed the depth test."""
+                      ids, width, height, vis, bounds):
+    """Depth test "less" with depth writes, a draw in one batch: worker ``t`` takes bands
+    t, t + T, ... (T = ``vis.shape[0]`` workers), each copied into the worker's visibility
+    words ``vis[t]`` (segment bounds ``bounds[t]``), rasterized there and copied back into
+    ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids`` (a band without
+    records just gets ids -1). Returns the fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     n_workers = vis.shape[0]
     n_segments = bounds.shape[1] // BAND_ROWS
@@ -142,16 +141,60 @@ def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_bo
             p0 = row_min * width
             n = (row_max - row_min + 1) * width
             if band_start[band] == band_start[band + 1]:
-                if first:
-                    ids[p0:p0 + n] = -1
+                ids[p0:p0 + n] = -1
                 continue
             pack_words(depth_bits, p0, n, vis[t], bounds[t])
             passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
                                           band_start[band + 1], rec_face, rec_fx, rec_fy,
                                           rec_z, rec_box, vis[t], width, bounds[t],
                                           n_segments)
-            unpack_words(vis[t], p0, n, depth_bits, ids, first)
+            unpack_words(vis[t], p0, n, depth_bits, ids)
     return passed.sum()
+
+
+@parallel_kernel
+def pack_stage(depth_bits, width, height, vis, bounds):
+    """"less" with depth writes over several batches of faces: the visibility words of every
+    band, band b into ``vis[b]`` (bands, BAND_ROWS·width + VIS_PAD) and its segment bounds
+    ``bounds[b]``, once before the first batch."""
+    for band in prange(vis.shape[0]):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        pack_words(depth_bits, row_min * width, (row_max - row_min + 1) * width, vis[band],
+                   bounds[band])
+
+
+@parallel_kernel
+def raster_stage_words(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, width,
+                       height, vis, bounds, n_workers):
+    """One batch of a draw into the words ``pack_stage`` filled: worker ``t`` takes bands t,
+    t + T, ... (T = ``n_workers``) that have records. The words carry the real face ids, so
+    after all batches they hold what one pass over all records would. Returns the
+    fragments that passed."""
+    n_bands = band_start.shape[0] - 1
+    n_segments = bounds.shape[1] // BAND_ROWS
+    passed = np.zeros(n_workers, np.int64)
+    for t in prange(n_workers):
+        for band in range(t, n_bands, n_workers):
+            if band_start[band] == band_start[band + 1]:
+                continue
+            row_min = band * BAND_ROWS
+            row_max = min(height - 1, row_min + BAND_ROWS - 1)
+            passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
+                                          band_start[band + 1], rec_face, rec_fx, rec_fy,
+                                          rec_z, rec_box, vis[band], width, bounds[band],
+                                          n_segments)
+    return passed.sum()
+
+
+@parallel_kernel
+def unpack_stage(vis, depth_bits, ids, width, height):
+    """After the last batch: every band's words back into ``depth_bits`` and ``ids``."""
+    for band in prange(vis.shape[0]):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        unpack_words(vis[band], row_min * width, (row_max - row_min + 1) * width, depth_bits,
+                     ids)
 
 
 @parallel_kernel

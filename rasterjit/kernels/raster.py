@@ -461,15 +461,13 @@ def pack_words(depth_bits, p0, n, vis, bounds):
 
 
 @kernel
-def unpack_words(vis, p0, n, depth_bits, ids, first):
-    """Back from ``vis[:n]`` to pixels ``p0..p0+n-1``: where these words drew, the id and
-    the depth; elsewhere the id -1 for the ``first`` batch of a draw, else the id an earlier
-    batch left (a later batch packs that batch's depth with id + 1 = 0 again: a tie keeps
-    it, as one pass over all records would, its face being earlier)."""
+def unpack_words(vis, p0, n, depth_bits, ids):
+    """Back from ``vis[:n]`` to pixels ``p0..p0+n-1``: the id (-1 where this draw drew
+    nothing) and, where it drew, the depth."""
     dst = depth_bits[p0:p0 + n]
     out = ids[p0:p0 + n]
     for p in range(n):
         word = vis[p]
         idp1 = np.int32(word & LOW_MASK)
-        out[p] = idp1 - 1 if (idp1 != 0) | first else out[p]
+        out[p] = idp1 - 1
         dst[p] = np.int32(word >> WORD_SHIFT) if idp1 != 0 else dst[p]
