@@ -1,4 +1,6 @@
 """Mesh: validation of every argument, stored forms, bounds, face and vertex normals."""
+import os
+
 import numpy as np
 import pytest
 
@@ -335,3 +337,134 @@ def test_trimesh_round_trip():
     assert back.colors is not None and np.allclose(back.colors[:, :3], 128 / 255)
     box = Mesh.from_trimesh(trimesh.creation.box())
     assert box.n_faces == 12
+
+
+# --- subdivision ---------------------------------------------------------------------------
+SHARED_MESHES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                             "..", "shared", "meshes")
+
+
+def shared_mesh(name):
+    path = os.path.join(SHARED_MESHES, name)
+    if not os.path.exists(path):
+        pytest.skip(f"../shared/meshes absent ({name})")
+    from rasterjit.io import load_mesh
+    return load_mesh(path)
+
+
+def unique_edges(faces):
+    """The undirected edges of ``faces`` as sorted (i, j) pairs, i < j, in order."""
+    return sorted({tuple(sorted((int(f[a]), int(f[(a + 1) % 3])))) for f in faces
+                   for a in range(3)})
+
+
+@pytest.mark.parametrize("name", ["stanford_bunny_full.ply", "keenan_spot.obj",
+                                  "blender_suzanne.obj", "stanford_dragon_res4.ply"])
+def test_subdivide_matches_trimesh_on_real_meshes(name):
+    """Faces (as corner positions, in order) and attributes (per corner) agree with
+    trimesh.remesh.subdivide; the vertex counts too."""
+    remesh = pytest.importorskip("trimesh.remesh")
+    mesh = shared_mesh(name)
+    if mesh.normals is None:
+        mesh = mesh.with_normals()
+    mesh = Mesh(mesh.vertices, mesh.faces, mesh.normals, mesh.uvs,
+                np.random.default_rng(0).uniform(0, 1, (mesh.n_vertices, 4)))
+    ours = mesh.subdivide()
+    attrs = {"normals": mesh.normals.astype(np.float64), "colors": mesh.colors.astype(np.float64)}
+    if mesh.uvs is not None:
+        attrs["uvs"] = mesh.uvs.astype(np.float64)
+    verts, faces, theirs = remesh.subdivide(mesh.vertices.astype(np.float64), mesh.faces,
+                                            vertex_attributes=attrs)
+    assert ours.n_faces == faces.shape[0] == 4 * mesh.n_faces
+    assert ours.n_vertices == verts.shape[0]
+    assert ours.faces.dtype == np.int32 and ours.faces.flags.c_contiguous
+    np.testing.assert_array_equal(ours.vertices[ours.faces], verts[faces].astype(np.float32))
+    length = np.linalg.norm(theirs["normals"], axis=1, keepdims=True)
+    unit = np.divide(theirs["normals"], length, out=np.zeros_like(theirs["normals"]),
+                     where=length > 0)                  # opposite normals average to (0, 0, 0)
+    np.testing.assert_allclose(ours.normals[ours.faces], unit[faces], rtol=0, atol=2e-6)
+    np.testing.assert_allclose(ours.colors[ours.faces], theirs["colors"][faces], rtol=0,
+                               atol=1e-7)
+    if mesh.uvs is not None:
+        np.testing.assert_allclose(ours.uvs[ours.faces], theirs["uvs"][faces], rtol=0,
+                                   atol=1e-7)
+    else:
+        assert ours.uvs is None
+
+
+def test_subdivide_counts_midpoints_and_watertightness():
+    """V + E vertices (the originals first, unchanged, then one midpoint per edge in edge
+    order), 4F faces, and a closed mesh stays closed with the same Euler characteristic."""
+    trimesh = pytest.importorskip("trimesh")
+    ico = trimesh.creation.icosphere(2)
+    mesh = Mesh(ico.vertices, ico.faces)
+    edges = unique_edges(mesh.faces)
+    sub = mesh.subdivide()
+    assert sub.n_vertices == mesh.n_vertices + len(edges)
+    assert sub.n_faces == 4 * mesh.n_faces
+    np.testing.assert_array_equal(sub.vertices[:mesh.n_vertices], mesh.vertices)
+    ends = np.array(edges)
+    np.testing.assert_array_equal(
+        sub.vertices[mesh.n_vertices:],
+        ((mesh.vertices[ends[:, 0]].astype(np.float64) + mesh.vertices[ends[:, 1]]) / 2)
+        .astype(np.float32))
+    closed = trimesh.Trimesh(sub.vertices, sub.faces, process=False)
+    assert closed.is_watertight and closed.is_winding_consistent
+    assert closed.euler_number == ico.euler_number == 2
+    assert len(unique_edges(sub.faces)) == 2 * len(edges) + 3 * mesh.n_faces
+    # the winding of every child is its parent's: outward normals stay outward
+    parent = np.repeat(mesh.face_normals(), 4, axis=0)
+    assert (np.einsum("ij,ij->i", sub.face_normals(), parent) > 0.9).all()
+
+
+def test_subdivide_preserves_area_of_flat_faces():
+    rng = np.random.default_rng(4)
+    verts = np.c_[rng.uniform(-1, 1, (40, 2)), np.zeros(40)]
+    faces = rng.integers(0, 40, (70, 3))
+    mesh = Mesh(verts, faces)
+    for rounds in (1, 2):
+        sub = mesh.subdivide(rounds)
+        area = ref_areas(sub).reshape(mesh.n_faces, 4 ** rounds)
+        np.testing.assert_allclose(area.sum(1), ref_areas(mesh), rtol=1e-5, atol=1e-12)
+        np.testing.assert_allclose(area, np.broadcast_to(ref_areas(mesh)[:, None] / 4 ** rounds,
+                                                         area.shape), rtol=1e-4, atol=1e-12)
+
+
+def ref_areas(mesh):
+    p = mesh.vertices.astype(np.float64)[mesh.faces]
+    return 0.5 * np.linalg.norm(np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]), axis=1)
+
+
+def test_subdivide_rounds_attributes_and_arguments(monkeypatch):
+    from rasterjit import _validate
+    from rasterjit.errors import ResourceLimitError
+    m = Mesh(TETRA_V, TETRA_F, normals=np.array([(0, 0, 1), (0, 0, -1), (1, 0, 0), (0, 1, 0)]),
+             colors=np.full((4, 3), 0.25))
+    assert m.subdivide(0) is m
+    twice = m.subdivide(2)
+    again = m.subdivide().subdivide()
+    for a, b in zip((twice.vertices, twice.faces, twice.normals, twice.colors),
+                    (again.vertices, again.faces, again.normals, again.colors)):
+        np.testing.assert_array_equal(a, b)
+    assert twice.n_faces == 16 * m.n_faces and twice.uvs is None
+    one = m.subdivide()
+    # opposite normals (vertices 0 and 1) average to nothing: (0, 0, 0), not NaN
+    k = m.n_vertices + unique_edges(m.faces).index((0, 1))
+    np.testing.assert_array_equal(one.normals[k], 0.0)
+    lengths = np.linalg.norm(one.normals, axis=1)
+    assert np.allclose(lengths[lengths > 0], 1.0, atol=1e-6)
+    np.testing.assert_array_equal(one.colors, 0.25)
+    empty = Mesh(np.zeros((3, 3)), np.zeros((0, 3), int))
+    assert empty.subdivide(3).n_faces == 0
+    for bad, exc in ((-1, ValueError), (1.5, TypeError), (True, TypeError), ("2", TypeError)):
+        with pytest.raises(exc, match="rounds"):
+            m.subdivide(bad)
+    sphere = shapes_sphere()
+    monkeypatch.setenv(_validate.BUDGET_ENV, "1K")
+    with pytest.raises(ResourceLimitError, match="subdividing 960 triangles"):
+        sphere.subdivide()
+
+
+def shapes_sphere():
+    from rasterjit import shapes
+    return shapes.sphere(1.0, 32, 16)
