@@ -144,4 +144,8 @@ def test_dragon_memory(benchmark, rounds):
 
 
 if __name__ == "__main__":
+    # python bench_dragon.py ROUNDS [BATCH_FACES]: the memory figures as one line of JSON
+    if len(sys.argv) > 2:
+        from rasterjit import pipeline
+        pipeline._BATCH_FACES = int(sys.argv[2])
     print(json.dumps(measure_memory(int(sys.argv[1]) if len(sys.argv) > 1 else 0)))

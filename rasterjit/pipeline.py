@@ -7,7 +7,9 @@ triangles or pixels; every stage is one call into ``kernels/parallel.py``:
     vertex -> setup (clip, divide, viewport, snap, cull) -> bin -> raster (depth, ids) -> shade
 
 Rasterization fills a per-draw buffer of visible face ids; shading then colours each
-visible pixel once (visibility first, then shading).
+visible pixel once (visibility first, then shading). Large meshes run setup, bin and raster
+over batches of faces (``_BATCH_FACES``), so the per-triangle work arrays are sized to a
+batch; shading still runs once, after the last batch.
 """
 import time
 
@@ -37,10 +39,13 @@ _NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)  # (read-only, as a Texture's arr
 _NO_TEXELS.setflags(write=False)               # both share one compiled signature)
 _NO_TABLE.setflags(write=False)
 CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
-# Faces set up, binned and rasterized at a time: the records (68 bytes a slot) and band
-# lists are sized to a batch, not to the mesh; the depth buffer and the visible ids carry
-# over from batch to batch, and shading runs once (images identical to one batch).
-_BATCH_FACES = 1 << 20
+# At most this many faces are set up, binned and rasterized at a time (a mesh of M faces
+# runs in ceil(M / _BATCH_FACES) equal batches): the records (68 bytes a slot) and band
+# lists are sized to a batch, not to the mesh; depth and visible ids carry over from batch
+# to batch and shading runs once, so images are those of one batch. Measured (dragon and
+# sphere scenes): every batch costs three more parallel regions, which on a busy machine
+# each wait for a descheduled thread; 4M keeps draws up to 4M faces in one batch.
+_BATCH_FACES = 1 << 22
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
@@ -198,8 +203,10 @@ class Pipeline:
         with parallel_section(), thread_count(self.threads):
             frame.vertex_stage()
             clock.lap("vertex")
-            for f0 in range(0, mesh.n_faces, _BATCH_FACES):     # faces in submission order
-                frame.setup_stage(f0, min(mesh.n_faces, f0 + _BATCH_FACES))
+            n_batches = -(-mesh.n_faces // _BATCH_FACES)
+            for batch in range(n_batches):                      # in submission order
+                f0 = batch * mesh.n_faces // n_batches
+                frame.setup_stage(f0, (batch + 1) * mesh.n_faces // n_batches)
                 n_records += frame.n_records
                 clock.lap("setup")
                 frame.bin_stage()
@@ -208,8 +215,8 @@ class Pipeline:
                     passed += frame.forward_stage()
                     clock.lap("raster+shade")
                 else:
-                    passed += frame.raster_stage(bool(depth_write), f0 == 0,
-                                                 f0 + _BATCH_FACES >= mesh.n_faces)
+                    passed += frame.raster_stage(bool(depth_write), batch == 0,
+                                                 batch == n_batches - 1)
                     clock.lap("raster")
             if not frame.forward:
                 frame.shade_stage()
