@@ -13,7 +13,8 @@ def scene_pipe(w=160, h=120):
     pipe = rj.Pipeline(w, h, background=(0.1, 0.2, 0.3, 1.0))
     pipe.view = rj.look_at((0, 0.3, 2.2), (0, 0, 0), (0, 1, 0))
     pipe.projection = rj.perspective(50, w / h, 0.5, 10)
-    pipe.lights = [rj.AmbientLight((0.1, 0.1, 0.1)), rj.DirectionalLight((-1, -1, -1), (1, 1, 1))]
+    pipe.lights = [rj.AmbientLight((0.1, 0.1, 0.1)),
+                   rj.DirectionalLight((-1, -1, -1), (1, 1, 1))]
     return pipe
 
 

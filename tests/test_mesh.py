@@ -370,7 +370,8 @@ def test_subdivide_matches_trimesh_on_real_meshes(name):
     mesh = Mesh(mesh.vertices, mesh.faces, mesh.normals, mesh.uvs,
                 np.random.default_rng(0).uniform(0, 1, (mesh.n_vertices, 4)))
     ours = mesh.subdivide()
-    attrs = {"normals": mesh.normals.astype(np.float64), "colors": mesh.colors.astype(np.float64)}
+    attrs = {"normals": mesh.normals.astype(np.float64),
+             "colors": mesh.colors.astype(np.float64)}
     if mesh.uvs is not None:
         attrs["uvs"] = mesh.uvs.astype(np.float64)
     verts, faces, theirs = remesh.subdivide(mesh.vertices.astype(np.float64), mesh.faces,
@@ -426,8 +427,8 @@ def test_subdivide_preserves_area_of_flat_faces():
         sub = mesh.subdivide(rounds)
         area = ref_areas(sub).reshape(mesh.n_faces, 4 ** rounds)
         np.testing.assert_allclose(area.sum(1), ref_areas(mesh), rtol=1e-5, atol=1e-12)
-        np.testing.assert_allclose(area, np.broadcast_to(ref_areas(mesh)[:, None] / 4 ** rounds,
-                                                         area.shape), rtol=1e-4, atol=1e-12)
+        quarter = np.broadcast_to(ref_areas(mesh)[:, None] / 4 ** rounds, area.shape)
+        np.testing.assert_allclose(area, quarter, rtol=1e-4, atol=1e-12)
 
 
 def ref_areas(mesh):
