@@ -88,13 +88,17 @@ def test_depth_functions_batches_identical(monkeypatch, func):
     assert_same(*a_b)
 
 
+@pytest.mark.parametrize("batch", [9, 250])
 @pytest.mark.parametrize("depth_write", [True, False])
 @pytest.mark.parametrize("cull", ["none", "back"])
-def test_clipped_triangles_and_depth_write_batches_identical(monkeypatch, depth_write, cull):
+def test_clipped_triangles_and_depth_write_batches_identical(monkeypatch, depth_write, cull,
+                                                             batch):
+    """Batches of 250 faces clip into more pieces than their records have room for (the
+    records grow within a batch); batches of 9 do not."""
     def setup(pipe):
         pipe.cull = cull
-    a, b = draw_both(monkeypatch, [(random_triangles(5), {}), (random_triangles(6), {})], 9,
-                     setup=setup, shading="unlit", depth_write=depth_write)
+    a, b = draw_both(monkeypatch, [(random_triangles(5), {}), (random_triangles(6), {})],
+                     batch, setup=setup, shading="unlit", depth_write=depth_write)
     assert a[2][0]["triangles"] > 400 if cull == "none" else True   # clipping made pieces
     assert_same(a, b)
 
