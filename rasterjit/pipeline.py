@@ -7,7 +7,9 @@ triangles or pixels; every stage is one call into ``kernels/parallel.py``:
     vertex -> setup (clip, divide, viewport, snap, cull) -> bin -> raster (depth, ids) -> shade
 
 Rasterization fills a per-draw buffer of visible face ids; shading then colours each
-visible pixel once (visibility first, then shading).
+visible pixel once (visibility first, then shading). Large meshes run setup, bin and raster
+over batches of faces (``_BATCH_FACES``), so the per-triangle work arrays are sized to a
+batch; shading still runs once, after the last batch.
 """
 import time
 
@@ -38,6 +40,13 @@ _NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)  # (read-only, as a Texture's arr
 _NO_TEXELS.setflags(write=False)               # both share one compiled signature)
 _NO_TABLE.setflags(write=False)
 CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
+# At most this many faces are set up, binned and rasterized at a time (a mesh of M faces
+# runs in ceil(M / _BATCH_FACES) equal batches): the records (68 bytes a slot) and band
+# lists are sized to a batch, not to the mesh; depth and visible ids carry over from batch
+# to batch and shading runs once, so images are those of one batch. Measured (dragon and
+# sphere scenes): every batch costs three more parallel regions, which on a busy machine
+# each wait for a descheduled thread; 4M keeps draws up to 4M faces in one batch.
+_BATCH_FACES = 1 << 22
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
@@ -191,22 +200,30 @@ class Pipeline:
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         clock = _StageClock()
+        passed = 0
+        n_records = 0
         with parallel_section(), thread_count(self.threads):
             frame.vertex_stage()
             clock.lap("vertex")
-            frame.setup_stage()
-            clock.lap("setup")
-            frame.bin_stage()
-            clock.lap("bin")
-            if frame.forward:
-                passed = frame.forward_stage()
-                clock.lap("raster+shade")
-            else:
-                passed = frame.raster_stage(bool(depth_write))
-                clock.lap("raster")
+            n_batches = -(-mesh.n_faces // _BATCH_FACES)
+            for batch in range(n_batches):                      # in submission order
+                f0 = batch * mesh.n_faces // n_batches
+                frame.setup_stage(f0, (batch + 1) * mesh.n_faces // n_batches)
+                n_records += frame.n_records
+                clock.lap("setup")
+                frame.bin_stage()
+                clock.lap("bin")
+                if frame.forward:
+                    passed += frame.forward_stage()
+                    clock.lap("raster+shade")
+                else:
+                    passed += frame.raster_stage(bool(depth_write), batch == 0,
+                                                 batch == n_batches - 1)
+                    clock.lap("raster")
+            if not frame.forward:
                 frame.shade_stage()
                 clock.lap("shade")
-        self.stats = {"triangles": frame.n_records, "fragments": int(passed), "ms": clock.ms}
+        self.stats = {"triangles": n_records, "fragments": int(passed), "ms": clock.ms}
         return int(passed)
 
     def draw_lines(self, segments, color=(1.0, 1.0, 1.0), model=None, depth_bias=1e-4,
@@ -253,7 +270,8 @@ def _mesh_edges(mesh):
 
 
 class _StageClock:
-    """Wall time per stage of the last draw, in milliseconds (``Pipeline.stats["ms"]``)."""
+    """Wall time per stage of the last draw, in milliseconds (``Pipeline.stats["ms"]``),
+    summed over the batches of faces."""
 
     def __init__(self):
         self.ms = {}
@@ -261,7 +279,7 @@ class _StageClock:
 
     def lap(self, stage):
         now = time.perf_counter()
-        self.ms[stage] = (now - self._last) * 1e3
+        self.ms[stage] = self.ms.get(stage, 0.0) + (now - self._last) * 1e3
         self._last = now
 
 
@@ -351,16 +369,17 @@ class _DrawState:
                                         self.lights, self.light_model, self.vertex_rest,
                                         self.chunks)
 
-    def setup_stage(self):
-        faces = self.mesh.faces
+    def setup_stage(self, f0, f1):
+        """Set up faces ``f0..f1-1`` (a batch: the records hold one batch at a time)."""
+        faces = self.mesh.faces[f0:f1]
         m = faces.shape[0]
         n_bands = (self.height + BAND_ROWS - 1) // BAND_ROWS
         self.counts = self._buffer("counts", (self.chunks, n_bands), np.int64)
         self._records(m + 64 + m // 64)
-        args = (faces, self.clip, self.codes, self.guard, self.width, self.height,
+        args = (faces, f0, self.clip, self.codes, self.guard, self.width, self.height,
                 CULL_MODES[self.pipe.cull], self.pipe.front_face == "ccw")
-        result = parallel.setup_stage(faces, self.clip, self.codes, self.win_xy, self.win_z,
-                                      *args[3:], *self.records, self.counts)
+        result = parallel.setup_stage(faces, f0, self.clip, self.codes, self.win_xy,
+                                      self.win_z, *args[4:], *self.records, self.counts)
         self.n_records = int(result[:, 0].sum())     # screen triangles kept
         pieces = result[:, 1]
         n_pieces = int(pieces.sum())
@@ -375,8 +394,8 @@ class _DrawState:
     def _records(self, capacity, keep=0):
         """Record arrays (layout in ``kernels/setup.py``) for ``capacity`` slots, keeping
         the first ``keep`` slots of the current ones."""
-        old = getattr(self, "records", ())
-        suffix = "_grown" if old else ""       # growing must not overwrite what it copies
+        old = getattr(self, "records", ()) if keep else ()
+        suffix = "_grown" if keep else ""      # growing must not overwrite what it copies
         new = (self._buffer("rec_face" + suffix, capacity, np.int32),
                self._buffer("rec_fx" + suffix, (capacity, 3), np.int32),
                self._buffer("rec_fy" + suffix, (capacity, 3), np.int32),
@@ -388,24 +407,41 @@ class _DrawState:
         self.rec_face, self.rec_fx, self.rec_fy, self.rec_z, self.rec_box = new
 
     def bin_stage(self):
-        self.items, self.band_start = parallel.bin_stage(self.rec_face, self.rec_box,
-                                                         self.n_slots, self.counts)
+        self.items = self._buffer("items", int(self.counts.sum()), np.int32)
+        self.band_start = parallel.bin_stage(self.rec_face, self.rec_box, self.n_slots,
+                                             self.counts, self.items)
 
-    def raster_stage(self, depth_write):
+    def raster_stage(self, depth_write, first, last):
+        """Rasterize the batch's records (``first``, ``last``: the draw's first and last
+        batch). "less" with depth writes works on visibility words (``kernels/raster.py``):
+        per worker and band when the draw is one batch, else on words for the whole frame,
+        packed before the first batch and unpacked after the last."""
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
         if func == DEPTH_LESS and depth_write:
-            vis = self._buffer("vis", (self.threads, BAND_ROWS * self.width + VIS_PAD),
-                               np.uint64)
             n_segments = (self.width + SEGMENT - 1) // SEGMENT
-            bounds = self._buffer("bounds", (self.threads, BAND_ROWS * n_segments), np.uint64)
-            return parallel.raster_stage_less(self.items, self.band_start, *self.records,
-                                              depth.view(np.int32), self.ids, self.width,
-                                              self.height, vis, bounds)
+            rows = self.threads
+            if not (first and last):
+                rows = (self.height + BAND_ROWS - 1) // BAND_ROWS
+            vis = self._buffer("vis", (rows, BAND_ROWS * self.width + VIS_PAD), np.uint64)
+            bounds = self._buffer("bounds", (rows, BAND_ROWS * n_segments), np.uint64)
+            if first and last:
+                return parallel.raster_stage_less(self.items, self.band_start, *self.records,
+                                                  depth.view(np.int32), self.ids, self.width,
+                                                  self.height, vis, bounds)
+            if first:
+                parallel.pack_stage(depth.view(np.int32), self.width, self.height, vis, bounds)
+            passed = parallel.raster_stage_words(self.items, self.band_start, *self.records,
+                                                 self.width, self.height, vis, bounds,
+                                                 self.threads)
+            if last:
+                parallel.unpack_stage(vis, depth.view(np.int32), self.ids, self.width,
+                                      self.height)
+            return passed
         return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
                                      self.ids, self.width, self.height, func,
-                                     bool(depth_write))
+                                     bool(depth_write), first)
 
     def fragment_state(self, material, blend, alpha_ref, depth_write):
         """What the general fragment path needs: the texture's packed arrays and codes, the

@@ -87,11 +87,12 @@ def lighting_stage(eye, normals, colors, has_colors, material, lights, ambient, 
 
 
 @parallel_kernel
-def setup_stage(faces, clip, codes, win_xy, win_z, guard, width, height, cull, ccw_front,
+def setup_stage(faces, base, clip, codes, win_xy, win_z, guard, width, height, cull, ccw_front,
                 rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
-    """First setup pass: chunk ``i`` of the faces writes their slots and its row of the band
-    ``counts`` (chunks, bands). Returns (chunks, 2) int64: triangles kept, and pieces of
-    its clipped faces."""
+    """First setup pass over ``faces`` (a batch: the mesh's faces from id ``base`` on):
+    chunk ``i`` of the faces writes their slots and its row of the band ``counts``
+    (chunks, bands). Returns (chunks, 2) int64: triangles kept, and pieces of its clipped
+    faces."""
     m = faces.shape[0]
     n_chunks = counts.shape[0]
     result = np.zeros((n_chunks, 2), np.int64)
@@ -100,7 +101,7 @@ def setup_stage(faces, clip, codes, win_xy, win_z, guard, width, height, cull, c
     for chunk in prange(n_chunks):
         counts[chunk, :] = 0
         kept, pieces = setup_faces(faces, chunk * m // n_chunks, (chunk + 1) * m // n_chunks,
-                                   clip, codes, win_xy, win_z, guard, width, height, cull,
+                                   base, clip, codes, win_xy, win_z, guard, width, height, cull,
                                    ccw_front, poly[chunk], scratch[chunk], rec_face, rec_fx,
                                    rec_fy, rec_z, rec_box, counts[chunk])
         result[chunk, 0] = kept
@@ -109,7 +110,7 @@ def setup_stage(faces, clip, codes, win_xy, win_z, guard, width, height, cull, c
 
 
 @parallel_kernel
-def clipped_stage(faces, clip, codes, guard, width, height, cull, ccw_front, starts,
+def clipped_stage(faces, base, clip, codes, guard, width, height, cull, ccw_front, starts,
                   rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
     """Second setup pass (only when faces were clipped): chunk ``i`` writes the pieces of
     its clipped faces from slot ``starts[i]`` on. Returns the pieces kept."""
@@ -120,35 +121,35 @@ def clipped_stage(faces, clip, codes, guard, width, height, cull, ccw_front, sta
     scratch = np.empty((n_chunks, MAX_POLY, 4))
     for chunk in prange(n_chunks):
         kept[chunk] = setup_clipped(faces, chunk * m // n_chunks, (chunk + 1) * m // n_chunks,
-                                    starts[chunk], clip, codes, guard, width, height, cull,
+                                    base, starts[chunk], clip, codes, guard, width, height, cull,
                                     ccw_front, poly[chunk], scratch[chunk], rec_face, rec_fx,
                                     rec_fy, rec_z, rec_box, counts[chunk])
     return kept.sum()
 
 
 @parallel_kernel
-def bin_stage(rec_face, rec_box, n_slots, counts):
-    """Band lists of the records in submission order, from the band ``counts`` (chunks,
-    bands) of the setup stage over slots ``0..n_slots-1``: returns (items, band_start)."""
+def bin_stage(rec_face, rec_box, n_slots, counts, items):
+    """Band lists of the records in submission order into ``items`` (as many as ``counts``
+    adds up to), from the band ``counts`` (chunks, bands) of the setup stage over slots
+    ``0..n_slots-1``: returns band_start, where each band's list begins."""
     n_chunks, n_bands = counts.shape
     offsets = np.empty((n_chunks, n_bands), np.int64)
     band_start = np.empty(n_bands + 1, np.int64)
-    total = bin_offsets(counts, offsets, band_start)
-    items = np.empty(total, np.int32)
+    bin_offsets(counts, offsets, band_start)
     for chunk in prange(n_chunks):
         fill_bins(rec_face, rec_box, chunk * n_slots // n_chunks,
                   (chunk + 1) * n_slots // n_chunks, offsets[chunk], items)
-    return items, band_start
+    return band_start
 
 
 @parallel_kernel
 def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth_bits,
                       ids, width, height, vis, bounds):
-    """Depth test "less" with depth writes: worker ``t`` takes bands t, t + T, ... (T =
-    ``vis.shape[0]`` workers), each copied into the worker's visibility words ``vis[t]``
-    (segment bounds ``bounds[t]``), rasterized there and copied back into ``depth_bits``
-    (the float32 depth buffer viewed as int32) and ``ids``. Returns the fragments that
-    passed the depth test."""
+    """Depth test "less" with depth writes, a draw in one batch: worker ``t`` takes bands
+    t, t + T, ... (T = ``vis.shape[0]`` workers), each copied into the worker's visibility
+    words ``vis[t]`` (segment bounds ``bounds[t]``), rasterized there and copied back into
+    ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids`` (a band without
+    records just gets ids -1). Returns the fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     n_workers = vis.shape[0]
     n_segments = bounds.shape[1] // BAND_ROWS
@@ -159,6 +160,9 @@ def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_bo
             row_max = min(height - 1, row_min + BAND_ROWS - 1)
             p0 = row_min * width
             n = (row_max - row_min + 1) * width
+            if band_start[band] == band_start[band + 1]:
+                ids[p0:p0 + n] = -1
+                continue
             pack_words(depth_bits, p0, n, vis[t], bounds[t])
             passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
                                           band_start[band + 1], rec_face, rec_fx, rec_fy,
@@ -169,18 +173,65 @@ def raster_stage_less(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_bo
 
 
 @parallel_kernel
+def pack_stage(depth_bits, width, height, vis, bounds):
+    """"less" with depth writes over several batches of faces: the visibility words of every
+    band, band b into ``vis[b]`` (bands, BAND_ROWS·width + VIS_PAD) and its segment bounds
+    ``bounds[b]``, once before the first batch."""
+    for band in prange(vis.shape[0]):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        pack_words(depth_bits, row_min * width, (row_max - row_min + 1) * width, vis[band],
+                   bounds[band])
+
+
+@parallel_kernel
+def raster_stage_words(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, width,
+                       height, vis, bounds, n_workers):
+    """One batch of a draw into the words ``pack_stage`` filled: worker ``t`` takes bands t,
+    t + T, ... (T = ``n_workers``) that have records. The words carry the real face ids, so
+    after all batches they hold what one pass over all records would. Returns the
+    fragments that passed."""
+    n_bands = band_start.shape[0] - 1
+    n_segments = bounds.shape[1] // BAND_ROWS
+    passed = np.zeros(n_workers, np.int64)
+    for t in prange(n_workers):
+        for band in range(t, n_bands, n_workers):
+            if band_start[band] == band_start[band + 1]:
+                continue
+            row_min = band * BAND_ROWS
+            row_max = min(height - 1, row_min + BAND_ROWS - 1)
+            passed[t] += raster_band_less(row_min, row_max, items, band_start[band],
+                                          band_start[band + 1], rec_face, rec_fx, rec_fy,
+                                          rec_z, rec_box, vis[band], width, bounds[band],
+                                          n_segments)
+    return passed.sum()
+
+
+@parallel_kernel
+def unpack_stage(vis, depth_bits, ids, width, height):
+    """After the last batch: every band's words back into ``depth_bits`` and ``ids``."""
+    for band in prange(vis.shape[0]):
+        row_min = band * BAND_ROWS
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        unpack_words(vis[band], row_min * width, (row_max - row_min + 1) * width, depth_bits,
+                     ids)
+
+
+@parallel_kernel
 def raster_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, depth, ids,
-                 width, height, depth_func, depth_write):
-    """Any other depth state: every band in parallel (each first clears its rows of ``ids``
-    to -1); returns the fragments that passed the depth test."""
+                 width, height, depth_func, depth_write, first):
+    """Any other depth state: every band in parallel (in the ``first`` batch of a draw each
+    first clears its rows of ``ids`` to -1); returns the fragments that passed the depth
+    test."""
     n_bands = band_start.shape[0] - 1
     passed = np.zeros(n_bands, np.int64)
     edges = np.empty((n_bands, 9), np.int64)
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        for p in range(row_min * width, (row_max + 1) * width):
-            ids[p] = -1
+        if first:
+            for p in range(row_min * width, (row_max + 1) * width):
+                ids[p] = -1
         passed[band] = raster_band_generic(row_min, row_max, items, band_start[band],
                                            band_start[band + 1], rec_face, rec_fx, rec_fy,
                                            rec_z, rec_box, depth, ids, width, depth_func,
