@@ -7,9 +7,14 @@ and the level of detail from texture-coordinate derivatives (§3.8.8).
 Does not own texture storage, image decoding or mipmap building (``rasterjit/texture.py``,
 once per texture, in NumPy), nor how shading combines the colour with lighting (shade.py).
 
-The samplers are ``inline_kernel`` helpers returning an (r, g, b, a) tuple of float64, meant
-to be inlined into per-pixel shading loops; ``sample_many`` is a batch driver for tests and
-benchmarks.
+``sample`` (and ``sample_at``, which interpolates uv and the level of detail first) is the
+one sampler, an ``inline_kernel`` helper returning an (r, g, b, a) tuple of float64 for
+every filter, meant to be inlined into per-pixel shading loops; ``sample_many`` is a batch
+driver for tests and benchmarks. Its cost is kept down by (measured, see
+benchmarks/RESULTS.md): no per-filter branches around inlined array arguments (each such
+branch made Numba keep atomic reference-count updates of the arrays, per sample),
+unsigned texel offsets (no negative-index wraparound per read), and wrap arithmetic only
+for indices outside the level.
 
 Packed layout (``Texture.packed()``):
 
@@ -49,8 +54,10 @@ def wrap_index(i, n, mode):
     OpenGL 4.6 §8.14.2 (the integer form of 2.1 §3.8.7): REPEAT ``i mod n``; MIRROR
     ``k = i mod 2n``, then ``k`` below n, else ``2n − 1 − k`` (the edge texel repeats at
     each turn); CLAMP (and any unknown code) clamp-to-edge ``clamp(i, 0, n − 1)``.
-    Integer ``%`` takes the sign of the divisor, so the result is never negative.
+    Every mode is the identity inside the level, the common case, tested first.
     """
+    if i >= 0 and i < n:
+        return i
     if mode == REPEAT:
         return floor_mod(i, n)
     if mode == MIRROR:
@@ -74,7 +81,8 @@ def floor_mod(i, n):
     """``i mod n`` (n > 0, result in 0..n−1) without a 64-bit integer division in the
     common case: the quotient is estimated in floating point and corrected by one step,
     which is exact while |i| < 2**52; beyond that (texel coordinates far outside the
-    texture) the integer ``%`` takes over."""
+    texture) the integer ``%`` takes over. Integer ``%`` takes the sign of the divisor,
+    so the result is never negative."""
     q = np.int64(math.floor(np.float64(i) / np.float64(n)))
     r = i - q * n
     if r < 0:
@@ -93,12 +101,6 @@ def texel_coord(x):
 
 
 @inline_kernel
-def texel_offset(table, level, i, j):
-    """Float index of texel column ``i``, row ``j`` counted from the BOTTOM, of ``level``."""
-    return table[level, 0] + (table[level, 2] - 1 - j) * table[level, 3] + 4 * i
-
-
-@inline_kernel
 def finite_or_zero(u, v):
     """(u, v, 1.0) for a finite uv, else (0.0, 0.0, 0.0): the samplers then read a valid
     texel and scale it by the last value, so a non-finite uv samples as (0, 0, 0, 0)."""
@@ -108,58 +110,51 @@ def finite_or_zero(u, v):
 
 
 @inline_kernel
-def sample_nearest(texels, table, level, wrap_u, wrap_v, u, v):
-    """GL_NEAREST on ``level`` (OpenGL 2.1 §3.8.8): texel (floor(u·W), floor(v·H)) after
-    wrapping. Returns (r, g, b, a) float64; (0, 0, 0, 0) for non-finite u or v.
+def bilinear_taps(offset, w, h, stride, wrap_u, wrap_v, u, v, keep, nearest):
+    """The four texel offsets and weights of one level's sample at a finite (u, v), scaled
+    by ``keep``; scalars only (the level's ``table`` row), so it costs no reference counts.
 
-    Branch-free around the texel reads on purpose: Numba keeps reference-count updates of
-    the inlined array arguments inside conditional blocks, which costs ~50 ns a sample.
+    GL_LINEAR (OpenGL 2.1 §3.8.8; §3.8.9 for magnification): i0 = floor(u·W − ½),
+    α = frac(u·W − ½), taps i0 and i0 + 1 each wrapped, the same in v, weights
+    (1−α)(1−β), α(1−β), (1−α)β, αβ. GL_NEAREST (``nearest`` true): texel
+    (floor(u·W), floor(v·H)), i.e. the same taps from u·W with α = β = 0, so its one texel
+    has weight ``keep`` exactly and the other three weight 0. Offsets index the packed
+    ``texels`` (module docstring); row ``j`` counts from the bottom of the level.
     """
-    u, v, keep = finite_or_zero(u, v)
-    w = table[level, 1]
-    h = table[level, 2]
-    i = wrap_index(np.int64(math.floor(texel_coord(u * w))), w, wrap_u)
-    j = wrap_index(np.int64(math.floor(texel_coord(v * h))), h, wrap_v)
-    o = texel_offset(table, level, i, j)
-    return (keep * texels[o], keep * texels[o + 1], keep * texels[o + 2],
-            keep * texels[o + 3])
-
-
-@inline_kernel
-def sample_bilinear(texels, table, level, wrap_u, wrap_v, u, v):
-    """GL_LINEAR on ``level`` (OpenGL 2.1 §3.8.8; §3.8.9 for magnification):
-    i0 = floor(u·W − ½), α = frac(u·W − ½), taps i0 and i0 + 1 each wrapped, the same in v,
-    τ = (1−α)(1−β)τ00 + α(1−β)τ10 + (1−α)βτ01 + αβτ11. Returns (r, g, b, a) float64;
-    (0, 0, 0, 0) for non-finite u or v. Branch-free around the reads (see sample_nearest).
-    """
-    u, v, keep = finite_or_zero(u, v)
-    w = table[level, 1]
-    h = table[level, 2]
-    x = texel_coord(u * w - 0.5)
-    y = texel_coord(v * h - 0.5)
+    half = 0.0 if nearest else 0.5
+    x = texel_coord(u * w - half)
+    y = texel_coord(v * h - half)
     xf = math.floor(x)
     yf = math.floor(y)
-    alpha = x - xf
-    beta = y - yf
-    x0 = np.int64(xf)
-    y0 = np.int64(yf)
-    i0, i1 = wrap_pair(x0, w, wrap_u)
-    j0, j1 = wrap_pair(y0, h, wrap_v)
-    o00 = texel_offset(table, level, i0, j0)
-    o10 = texel_offset(table, level, i1, j0)
-    o01 = texel_offset(table, level, i0, j1)
-    o11 = texel_offset(table, level, i1, j1)
+    alpha = 0.0 if nearest else x - xf
+    beta = 0.0 if nearest else y - yf
+    i0, i1 = wrap_pair(np.int64(xf), w, wrap_u)
+    j0, j1 = wrap_pair(np.int64(yf), h, wrap_v)
+    row0 = offset + (h - 1 - j0) * stride
+    row1 = offset + (h - 1 - j1) * stride
     w00 = keep * (1.0 - alpha) * (1.0 - beta)
     w10 = keep * alpha * (1.0 - beta)
     w01 = keep * (1.0 - alpha) * beta
     w11 = keep * alpha * beta
-    r = w00 * texels[o00] + w10 * texels[o10] + w01 * texels[o01] + w11 * texels[o11]
-    g = (w00 * texels[o00 + 1] + w10 * texels[o10 + 1]
-         + w01 * texels[o01 + 1] + w11 * texels[o11 + 1])
-    b = (w00 * texels[o00 + 2] + w10 * texels[o10 + 2]
-         + w01 * texels[o01 + 2] + w11 * texels[o11 + 2])
-    a = (w00 * texels[o00 + 3] + w10 * texels[o10 + 3]
-         + w01 * texels[o01 + 3] + w11 * texels[o11 + 3])
+    return (row0 + 4 * i0, row0 + 4 * i1, row1 + 4 * i0, row1 + 4 * i1,
+            w00, w10, w01, w11)
+
+
+@inline_kernel
+def gather(texels, o00, o10, o01, o11, w00, w10, w01, w11):
+    """Σ w·texel over the four taps of ``bilinear_taps``, per channel, as float64.
+    The offsets are in range (the packed layout), so they index as unsigned integers:
+    Numba then skips the wraparound of negative indices (a compare, select and add per
+    read, 16 reads a tap set)."""
+    one, two, three = np.uint64(1), np.uint64(2), np.uint64(3)
+    p00, p10, p01, p11 = np.uint64(o00), np.uint64(o10), np.uint64(o01), np.uint64(o11)
+    r = w00 * texels[p00] + w10 * texels[p10] + w01 * texels[p01] + w11 * texels[p11]
+    g = (w00 * texels[p00 + one] + w10 * texels[p10 + one]
+         + w01 * texels[p01 + one] + w11 * texels[p11 + one])
+    b = (w00 * texels[p00 + two] + w10 * texels[p10 + two]
+         + w01 * texels[p01 + two] + w11 * texels[p11 + two])
+    a = (w00 * texels[p00 + three] + w10 * texels[p10 + three]
+         + w01 * texels[p01 + three] + w11 * texels[p11 + three])
     return np.float64(r), np.float64(g), np.float64(b), np.float64(a)
 
 
@@ -177,17 +172,48 @@ def mip_levels(lod, last):
 
 
 @inline_kernel
-def sample_trilinear(texels, table, wrap_u, wrap_v, u, v, lod):
-    """GL_LINEAR_MIPMAP_LINEAR with GL_LINEAR magnification (OpenGL 2.1 §3.8.8-3.8.9):
-    (1 − f)·bilinear(level d1) + f·bilinear(level d2), (d1, d2, f) from :func:`mip_levels`
-    (λ <= 0: bilinear on level 0; λ >= last level q: bilinear on level q). Both levels
-    are always read (branch-free, see sample_nearest); f = 0 returns level d1 exactly.
+def filter_levels(filter, lod, last):
+    """:func:`mip_levels` for TRILINEAR, (0, 0, 0) for the filters that read level 0."""
+    if filter == TRILINEAR:
+        return mip_levels(lod, last)
+    return np.int64(0), np.int64(0), 0.0
+
+
+@inline_kernel
+def sample(texels, table, filter, wrap_u, wrap_v, u, v, lod):
+    """The texture's (r, g, b, a) float64 at (u, v), filtered as ``filter`` says;
+    (0, 0, 0, 0) for a non-finite u or v. ``lod`` (λ) is read only by TRILINEAR:
+    GL_LINEAR_MIPMAP_LINEAR with GL_LINEAR magnification (OpenGL 2.1 §3.8.8-3.8.9),
+    (1 − f)·bilinear(level d1) + f·bilinear(level d2) with (d1, d2, f) from
+    :func:`mip_levels` (λ <= 0: level 0; λ >= the last level q: level q); level d2 is read
+    only when f > 0. NEAREST and BILINEAR sample level 0.
+
+    One code path for every filter (the filter only picks levels and weights), and the
+    last use of ``texels`` after the one branch: Numba keeps the reference-count updates
+    of an inlined array argument whose last use sits in a branch (or after an
+    out-of-line call), two atomic updates per sample, contended when threads share the
+    texture. Keep every helper called here an ``inline_kernel`` for the same reason.
     """
-    d1, d2, f = mip_levels(lod, table.shape[0] - 1)
-    r0, g0, b0, a0 = sample_bilinear(texels, table, d1, wrap_u, wrap_v, u, v)
-    r1, g1, b1, a1 = sample_bilinear(texels, table, d2, wrap_u, wrap_v, u, v)
-    keep = 1.0 - f
-    return keep * r0 + f * r1, keep * g0 + f * g1, keep * b0 + f * b1, keep * a0 + f * a1
+    u, v, keep = finite_or_zero(u, v)
+    d1, d2, f = filter_levels(filter, lod, table.shape[0] - 1)
+    o00, o10, o01, o11, w00, w10, w01, w11 = bilinear_taps(
+        table[d1, 0], table[d1, 1], table[d1, 2], table[d1, 3], wrap_u, wrap_v, u, v, keep,
+        filter == NEAREST)
+    offset2, width2, height2, stride2 = table[d2, 0], table[d2, 1], table[d2, 2], table[d2, 3]
+    r2, g2, b2, a2 = 0.0, 0.0, 0.0, 0.0
+    if f > 0.0:         # TRILINEAR between two levels: level d2
+        q00, q10, q01, q11, v00, v10, v01, v11 = bilinear_taps(
+            offset2, width2, height2, stride2, wrap_u, wrap_v, u, v, keep, False)
+        r2, g2, b2, a2 = gather(texels, q00, q10, q01, q11, v00, v10, v01, v11)
+    # level d1 last: ``texels`` is then used after the branch and Numba prunes the
+    # reference counts of the inlined arguments (it keeps them when a branch holds the
+    # last use: two atomic updates a sample, contended when threads share the texture)
+    r, g, b, a = gather(texels, o00, o10, o01, o11, w00, w10, w01, w11)
+    if f > 0.0:
+        keep1 = 1.0 - f
+        r, g, b, a = (keep1 * r + f * r2, keep1 * g + f * g2, keep1 * b + f * b2,
+                      keep1 * a + f * a2)
+    return r, g, b, a
 
 
 @inline_kernel
@@ -230,29 +256,27 @@ def sample_many(texels, table, filter, wrap_u, wrap_v, uv, lod, out):
     n = min(uv.shape[0], lod.shape[0], out.shape[0])
     if uv.shape[1] < 2 or out.shape[1] < 4 or not layout_ok(texels, table):
         return 0
-    if filter == NEAREST:
-        for k in range(n):
-            r, g, b, a = sample_nearest(texels, table, 0, wrap_u, wrap_v, uv[k, 0], uv[k, 1])
-            out[k, 0] = r
-            out[k, 1] = g
-            out[k, 2] = b
-            out[k, 3] = a
-    elif filter == BILINEAR:
-        for k in range(n):
-            r, g, b, a = sample_bilinear(texels, table, 0, wrap_u, wrap_v, uv[k, 0], uv[k, 1])
-            out[k, 0] = r
-            out[k, 1] = g
-            out[k, 2] = b
-            out[k, 3] = a
-    else:
-        for k in range(n):
-            r, g, b, a = sample_trilinear(texels, table, wrap_u, wrap_v,
-                                          uv[k, 0], uv[k, 1], lod[k])
-            out[k, 0] = r
-            out[k, 1] = g
-            out[k, 2] = b
-            out[k, 3] = a
+    for k in range(n):
+        r, g, b, a = sample(texels, table, filter, wrap_u, wrap_v, uv[k, 0], uv[k, 1], lod[k])
+        out[k, 0] = r
+        out[k, 1] = g
+        out[k, 2] = b
+        out[k, 3] = a
     return n
+
+
+@inline_kernel
+def lod_at(filter, ux, uy, vx, vy, sx_, sy_, u, v, inv, width, height, w0, h0):
+    """λ at a pixel for TRILINEAR (0.0 for the other filters, which do not read it): the
+    closed-form screen derivatives of u = U·p / S·p, ∂u/∂x = (U_x − u·S_x) / S, times
+    d(xn)/d(column) = 2 / width (rows likewise); ``ux, uy, vx, vy, sx_, sy_`` are the x and
+    y coefficients of the planes U, V, S and ``inv`` = 1 / S·p."""
+    if filter != TRILINEAR:
+        return 0.0
+    sx = inv * 2.0 / width             # d(xn)/d(column) = 2 / width
+    sy = inv * 2.0 / height            # |d(yn)/d(row)| = 2 / height
+    return lod_from_derivatives((ux - u * sx_) * sx, (vx - v * sx_) * sx,
+                                (uy - u * sy_) * sy, (vy - v * sy_) * sy, w0, h0)
 
 
 @inline_kernel
@@ -267,15 +291,7 @@ def sample_at(texels, table, tex, planes, xn, yn, width, height):
     inv = 1.0 / s if s != 0.0 else 0.0
     u = (planes[0, 0] * xn + planes[0, 1] * yn + planes[0, 2]) * inv
     v = (planes[1, 0] * xn + planes[1, 1] * yn + planes[1, 2]) * inv
-    if tex[2] == NEAREST:
-        return sample_nearest(texels, table, 0, tex[3], tex[4], u, v)
-    if tex[2] == BILINEAR:
-        return sample_bilinear(texels, table, 0, tex[3], tex[4], u, v)
-    sx = inv * 2.0 / width             # d(xn)/d(column) = 2 / width
-    sy = inv * 2.0 / height            # |d(yn)/d(row)| = 2 / height
-    dudx = (planes[0, 0] - u * planes[2, 0]) * sx
-    dvdx = (planes[1, 0] - v * planes[2, 0]) * sx
-    dudy = (planes[0, 1] - u * planes[2, 1]) * sy
-    dvdy = (planes[1, 1] - v * planes[2, 1]) * sy
-    lod = lod_from_derivatives(dudx, dvdx, dudy, dvdy, table[0, 1], table[0, 2])
-    return sample_trilinear(texels, table, tex[3], tex[4], u, v, lod)
+    lod = lod_at(tex[2], planes[0, 0], planes[0, 1], planes[1, 0], planes[1, 1],
+                 planes[2, 0], planes[2, 1], u, v, inv, width, height, table[0, 1],
+                 table[0, 2])
+    return sample(texels, table, tex[2], tex[3], tex[4], u, v, lod)
