@@ -1,7 +1,9 @@
 """Texturing and blending in the pipeline at 1920x1080 (issue 5's speed cases).
 
 * A full-screen quad, bilinear-textured (1024² RGBA) and alpha-blended "over" the previous
-  frame, against the same quad untextured and opaque: 2.07M fragments, 4 texel reads each.
+  frame, against the same quad untextured and opaque (``texture_cost``) and untextured and
+  blended "over" (``texture_cost_same_blend``: the cost of the texture alone, both
+  forward): 2.07M fragments, 4 texel reads each.
 * The 1M-triangle sphere, Phong-lit, with a trilinear texture (8 texel reads a fragment)
   and with a bilinear one, against the same sphere untextured, all in one run; the
   "vs slowest" column and ``texture_cost`` (textured ms / untextured ms) compare them.
@@ -44,7 +46,10 @@ def record(benchmark, pipe, reads_per_fragment):
     return ms
 
 
-@pytest.mark.parametrize("case", ["untextured-opaque", "bilinear-over"])
+_QUAD = {}
+
+
+@pytest.mark.parametrize("case", ["untextured-opaque", "untextured-over", "bilinear-over"])
 def test_fullscreen_quad(benchmark, case):
     benchmark.group = "fullscreen quad 1920x1080"
     pipe = rj.Pipeline(W, H)
@@ -52,11 +57,20 @@ def test_fullscreen_quad(benchmark, case):
     if case == "bilinear-over":
         args = dict(material=rj.Material(diffuse=1.0, texture=texture("bilinear")),
                     shading="unlit", blend="over", depth_write=False)
+    elif case == "untextured-over":
+        args = dict(material=rj.Material(diffuse=(1.0, 1.0, 1.0, 0.75)), shading="unlit",
+                    blend="over", depth_write=False)
     else:
         args = dict(material=rj.Material(diffuse=1.0), shading="unlit", depth_write=False)
     pipe.draw(quad, **args)                                # warm the JIT and the buffers
     benchmark.pedantic(pipe.draw, args=(quad,), kwargs=args, rounds=15, iterations=1)
-    record(benchmark, pipe, 4 if case == "bilinear-over" else 0)
+    ms = record(benchmark, pipe, 4 if case == "bilinear-over" else 0)
+    _QUAD[case] = ms
+    if case == "bilinear-over":
+        for key, base in (("texture_cost", "untextured-opaque"),
+                          ("texture_cost_same_blend", "untextured-over")):
+            if base in _QUAD:
+                benchmark.extra_info[key] = round(ms / _QUAD[base], 2)
 
 
 _BASE = {}

@@ -224,11 +224,11 @@ def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width, height):
     level 0's size; ρ = max(|(∂u/∂x·W, ∂v/∂x·H)|, |(∂u/∂y·W, ∂v/∂y·H)|) in texels per pixel.
     Returns −inf when ρ is 0 (or NaN): magnification.
     """
-    rho_x = math.hypot(dudx * width, dvdx * height)
-    rho_y = math.hypot(dudy * width, dvdy * height)
-    rho = rho_x if rho_x >= rho_y else rho_y
-    if rho > 0.0:
-        return math.log2(rho)
+    rho2_x = (dudx * width) ** 2 + (dvdx * height) ** 2
+    rho2_y = (dudy * width) ** 2 + (dvdy * height) ** 2
+    rho2 = rho2_x if rho2_x >= rho2_y else rho2_y
+    if rho2 > 0.0:
+        return 0.5 * math.log2(rho2)      # log2 ρ from ρ²: one log, no hypot or sqrt
     return -math.inf
 
 
