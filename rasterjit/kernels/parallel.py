@@ -343,14 +343,13 @@ def shade_stage_lambert_textured(ids, width, height, faces, clip, normals, dir_l
     """Lambert with a "modulate" texture (deferred): ``shade_rows_lambert_textured`` band
     by band; ``rest`` (4,) the lit colour without the diffuse part."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
-    adj = np.empty((n_bands, 3, 3))
     planes = np.empty((n_bands, 3, 3))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_lambert_textured(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids,
                                     width, height, faces, clip, normals, dir_lights,
-                                    rgba_const, color, adj[band], uvs, rest, texels, table,
-                                    tex, planes[band])
+                                    rgba_const, color, uvs, rest, texels, table, tex,
+                                    planes[band])
 
 
 @parallel_kernel

@@ -413,27 +413,36 @@ def face_attribute_planes(clip, i0, i1, i2, values, n_values, adj, coef):
 
 
 @inline_kernel
-def face_planes3(clip, values, i0, i1, i2):
-    """``face_attribute_planes`` for three columns of ``values``, in scalars (no scratch
-    arrays, so the per-run set-up stays in registers): the planes (cx, cy, c1) of the three
-    attributes, then of the weight sum, as a 12-tuple. Same operations in the same order
-    as ``face_weights_setup`` and ``face_attribute_planes``: bit-identical results."""
+def face_adjugate(clip, i0, i1, i2):
+    """``face_weights_setup`` in scalars (no scratch array, so the per-run set-up stays in
+    registers): the rows of the adjugate, vertex 0's three coefficients first, as a
+    9-tuple."""
     x0, y0, w0 = clip[i0, 0], clip[i0, 1], clip[i0, 3]
     x1, y1, w1 = clip[i1, 0], clip[i1, 1], clip[i1, 3]
     x2, y2, w2 = clip[i2, 0], clip[i2, 1], clip[i2, 3]
-    a0x, a0y, a0c = y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2
-    a1x, a1y, a1c = y2 * w0 - w2 * y0, w2 * x0 - x2 * w0, x2 * y0 - y2 * x0
-    a2x, a2y, a2c = y0 * w1 - w0 * y1, w0 * x1 - x0 * w1, x0 * y1 - y0 * x1
-    u0, u1, u2 = values[i0, 0], values[i1, 0], values[i2, 0]
-    v0, v1, v2 = values[i0, 1], values[i1, 1], values[i2, 1]
-    s0, s1, s2 = values[i0, 2], values[i1, 2], values[i2, 2]
-    return (a0x * u0 + a1x * u1 + a2x * u2, a0y * u0 + a1y * u1 + a2y * u2,
-            a0c * u0 + a1c * u1 + a2c * u2,
-            a0x * v0 + a1x * v1 + a2x * v2, a0y * v0 + a1y * v1 + a2y * v2,
-            a0c * v0 + a1c * v1 + a2c * v2,
-            a0x * s0 + a1x * s1 + a2x * s2, a0y * s0 + a1y * s1 + a2y * s2,
-            a0c * s0 + a1c * s1 + a2c * s2,
-            a0x + a1x + a2x, a0y + a1y + a2y, a0c + a1c + a2c)
+    return (y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2,
+            y2 * w0 - w2 * y0, w2 * x0 - x2 * w0, x2 * y0 - y2 * x0,
+            y0 * w1 - w0 * y1, w0 * x1 - x0 * w1, x0 * y1 - y0 * x1)
+
+
+@inline_kernel
+def attribute_plane(adj, values, col, i0, i1, i2):
+    """The plane (cx, cy, c1) of column ``col`` of ``values`` over a face with adjugate
+    ``adj`` (``face_adjugate``): one row of ``face_attribute_planes``, same operations in
+    the same order (bit-identical)."""
+    u0, u1, u2 = values[i0, col], values[i1, col], values[i2, col]
+    return (adj[0] * u0 + adj[3] * u1 + adj[6] * u2, adj[1] * u0 + adj[4] * u1 + adj[7] * u2,
+            adj[2] * u0 + adj[5] * u1 + adj[8] * u2)
+
+
+@inline_kernel
+def face_planes3(adj, values, i0, i1, i2):
+    """``face_attribute_planes`` for three columns of ``values`` in scalars: the planes of
+    the three attributes, then of the weight sum, as a 12-tuple."""
+    return (attribute_plane(adj, values, 0, i0, i1, i2)
+            + attribute_plane(adj, values, 1, i0, i1, i2)
+            + attribute_plane(adj, values, 2, i0, i1, i2)
+            + (adj[0] + adj[3] + adj[6], adj[1] + adj[4] + adj[7], adj[2] + adj[5] + adj[8]))
 
 
 @kernel
@@ -531,19 +540,19 @@ def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normal
             while end < width and row_ids[end] == f:
                 end += 1
             if f >= 0:
-                planes3 = face_planes3(clip, normals, faces[f, 0], faces[f, 1], faces[f, 2])
+                i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+                planes3 = face_planes3(face_adjugate(clip, i0, i1, i2), normals, i0, i1, i2)
                 lambert_span(row_color, c, end, sx, yn, planes3, dir_lights, rgba)
             c = end
 
 
 @kernel
 def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
-                                dir_lights, rgba, color, adj, uvs, rest, texels, table, tex,
-                                planes):
+                                dir_lights, rgba, color, uvs, rest, texels, table, tex, planes):
     """``shade_rows_lambert`` with a texture modulating the diffuse colour: ``uvs`` (V, 2),
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
     when the ambient colour does not follow the diffuse), the packed texture and its codes
-    ``tex`` (``fragment.py``); ``adj`` and ``planes`` (3, 3) scratch. Per run of one face,
+    ``tex`` (``fragment.py``); ``planes`` (3, 3) scratch. Per run of one face,
     ``lambert_span``, then each pixel becomes ``rest + t·(lit − rest)`` with t the
     texture's rgba (``fragment.py``: lighting is affine in the diffuse colour)."""
     sx = 2.0 / width
@@ -558,10 +567,15 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
             while end < width and row_ids[end] == f:
                 end += 1
             if f >= 0:
-                planes3 = face_planes3(clip, normals, faces[f, 0], faces[f, 1], faces[f, 2])
+                i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+                weights = face_adjugate(clip, i0, i1, i2)
+                planes3 = face_planes3(weights, normals, i0, i1, i2)
                 lambert_span(row_color, c, end, sx, yn, planes3, dir_lights, rgba)
-                face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], uvs, 2,
-                                      adj, planes)
+                planes[0, 0], planes[0, 1], planes[0, 2] = attribute_plane(weights, uvs, 0,
+                                                                           i0, i1, i2)
+                planes[1, 0], planes[1, 1], planes[1, 2] = attribute_plane(weights, uvs, 1,
+                                                                           i0, i1, i2)
+                planes[2, 0], planes[2, 1], planes[2, 2] = planes3[9], planes3[10], planes3[11]
                 for q in range(c, end):
                     tr, tg, tb, ta = sample_at(texels, table, tex, planes,
                                                (q + 0.5) * sx - 1.0, yn, width, height)
@@ -597,8 +611,9 @@ def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye
                 end += 1
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-                n = face_planes3(clip, normals, i0, i1, i2)
-                e = face_planes3(clip, eye, i0, i1, i2)
+                weights = face_adjugate(clip, i0, i1, i2)
+                n = face_planes3(weights, normals, i0, i1, i2)
+                e = face_planes3(weights, eye, i0, i1, i2)
                 for q in range(c, end):
                     xn = (q + 0.5) * sx - 1.0
                     total = n[9] * xn + n[10] * yn + n[11]
