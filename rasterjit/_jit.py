@@ -1,8 +1,8 @@
 """How kernels are compiled: the one place that holds Numba's flags.
 
 Every kernel in ``rasterjit.kernels`` is decorated with :func:`kernel` (serial),
-:func:`inline_kernel` (small per-pixel helpers) or :func:`parallel_kernel` (``prange``
-drivers). Nothing else in the package calls
+:func:`inline_kernel` (small per-pixel helpers), :func:`fragment_kernel` (serial, without
+reference counting) or :func:`parallel_kernel` (``prange`` drivers). Nothing else in the package calls
 ``numba.njit`` directly, so the flags below are the whole story:
 
 * ``cache=True``: compiled machine code is kept on disk next to the module, so a
@@ -44,6 +44,15 @@ def inline_kernel(fn):
     scalar helpers at Numba's level doubled its compile time for no speed).
     """
     return njit(inline="always", **JIT_FLAGS)(fn)
+
+
+def fragment_kernel(fn):
+    """Compile ``fn`` as a serial kernel without Numba's reference counting (NRT), for the
+    per-fragment loops that inline helpers taking many arrays: with NRT each such array
+    costs two atomic reference-count updates per fragment (17 arrays in the general
+    fragment path: most of a blended fragment's time). Such a kernel must not allocate
+    (Numba refuses to compile one that does); its scratch comes from its caller."""
+    return njit(_nrt=False, **JIT_FLAGS)(fn)
 
 
 def parallel_kernel(fn):

@@ -15,18 +15,18 @@ so a forward draw covers exactly the pixels a deferred one does.
 """
 import numpy as np
 
-from .._jit import kernel
+from .._jit import fragment_kernel
 from .blend import blend_into
 from .fragment import general_face_setup, general_fragment
 from .interp import HALF, SUBPIXEL
 from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
 
 
-@kernel
+@fragment_kernel
 def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                  depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                 ambient, texels, table, tex, e, adj, planes, lit, base, rgba):
+                 ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
     ``tex`` are scratch (see ``fragment.shade_rows_general``). Returns fragments written."""
@@ -47,7 +47,7 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
         if face != last:
             last = face
             general_face_setup(mode, face, faces, clip, eye, colors, has_colors, uvs, material,
-                               lights, ambient, tex, adj, planes, lit, base)
+                               lights, ambient, tex, adj, planes, lit, base, black)
         za, zx, zy = rec_z[k, 0], rec_z[k, 1], rec_z[k, 2]
         tiny = rec_box[k, 1] - rec_box[k, 0] < TINY_COLUMNS
         for r in range(max(row_min, rec_box[k, 2]), min(row_max, rec_box[k, 3]) + 1):

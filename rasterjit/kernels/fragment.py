@@ -21,7 +21,7 @@ the fragment colour (GL_REPLACE), no lighting.
 Texture coordinates are interpolated and sampled by ``texture.sample_at``.
 """
 
-from .._jit import inline_kernel, kernel
+from .._jit import fragment_kernel, inline_kernel
 from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
                     phong_point)
 from .texture import sample_at
@@ -32,10 +32,12 @@ MODULATE, REPLACE = 0, 1
 
 @inline_kernel
 def general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs, material, lights,
-                       ambient, tex, adj, planes, lit, base):
+                       ambient, tex, adj, planes, lit, base, black):
     """Per face: the weight rows ``adj`` (3, 3), the planes (U, V, S) of the texture
     coordinates into ``planes`` (3, 3), and for flat shading the face's lit colour L into
-    ``lit[0]`` and, when textured, its part R without the diffuse colour into ``lit[1]``."""
+    ``lit[0]`` and, when textured, its part R without the diffuse colour into ``lit[1]``
+    (lit with ``black``, scratch the size of ``material``: the material without its
+    diffuse colour)."""
     i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
     face_attribute_planes(clip, i0, i1, i2, uvs, 2 if tex[0] != 0 else 0, adj, planes)
     if tex[0] == 0:
@@ -46,7 +48,8 @@ def general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs, mater
         face_flat_color(faces, f, eye, colors, has_colors, material, lights, ambient, base,
                         lit[0])
         if tex[0] != 0:
-            black = material.copy()
+            for k in range(material.shape[0]):
+                black[k] = material[k]
             for ch in range(3):
                 black[3 + ch] = 0.0
             face_flat_color(faces, f, eye, colors, False, black, lights, ambient, base,
@@ -107,14 +110,14 @@ def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, 
         out[3] *= ta
 
 
-@kernel
+@fragment_kernel
 def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, eye, normals,
                        colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                       ambient, texels, table, tex, color, adj, planes, lit, base, rgba):
+                       ambient, texels, table, tex, color, adj, planes, lit, base, rgba, black):
     """Deferred general shading: colour every pixel of rows ``row_min..row_max`` whose id is
     a face (>= 0) into the flat float32 ``color``, with per-face set-up once per run of
-    pixels of one face. ``adj``, ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,)
-    are scratch."""
+    pixels of one face. ``adj``, ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,),
+    ``black`` (like ``material``) are scratch."""
     last = -1
     for r in range(row_min, row_max + 1):
         for c in range(width):
@@ -125,7 +128,8 @@ def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, 
             if f != last:
                 last = f
                 general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs,
-                                   material, lights, ambient, tex, adj, planes, lit, base)
+                                   material, lights, ambient, tex, adj, planes, lit, base,
+                                   black)
             general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors,
                              has_colors, vertex_rgba, vertex_rest, material, lights, ambient,
                              texels, table, tex, adj, planes, lit, base, rgba)

@@ -364,13 +364,14 @@ def shade_general_stage(ids, width, height, mode, faces, clip, eye, normals, col
     lit = np.empty((n_bands, 2, 4))
     base = np.empty((n_bands, 4))
     rgba = np.empty((n_bands, 4))
+    black = np.empty((n_bands, material.shape[0]))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_general(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                            height, mode, faces, clip, eye, normals, colors, has_colors,
                            vertex_rgba, vertex_rest, uvs, material, lights, ambient, texels,
                            table, tex, color, adj[band], planes[band], lit[band], base[band],
-                           rgba[band])
+                           rgba[band], black[band])
 
 
 @parallel_kernel
@@ -388,6 +389,7 @@ def forward_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, d
     lit = np.empty((n_bands, 2, 4))
     base = np.empty((n_bands, 4))
     rgba = np.empty((n_bands, 4))
+    black = np.empty((n_bands, material.shape[0]))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
@@ -397,5 +399,5 @@ def forward_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, d
                                      mode, faces, clip, eye, normals, colors, has_colors,
                                      vertex_rgba, vertex_rest, uvs, material, lights, ambient,
                                      texels, table, tex, edges[band], adj[band], planes[band],
-                                     lit[band], base[band], rgba[band])
+                                     lit[band], base[band], rgba[band], black[band])
     return written.sum()

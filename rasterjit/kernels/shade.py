@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .._jit import inline_kernel, kernel
+from .._jit import fragment_kernel, inline_kernel, kernel
 from .texture import sample_at
 
 UNLIT = 0
@@ -246,7 +246,7 @@ def light_points(normals, positions, material, lights, ambient, out):
     return n
 
 
-@kernel
+@fragment_kernel
 def vertex_lighting(v0, v1, eye, normals, colors, has_colors, material, lights, ambient,
                     base, out):
     """Gouraud's first half: lit rgba of vertices ``v0..v1-1`` into ``out`` (V, 4)."""
@@ -361,7 +361,7 @@ def shade_rows(row_min, row_max, ids, width, height, mode, faces, clip, eye, nor
                 color[4 * p + ch] = rgba[ch]
 
 
-@kernel
+@fragment_kernel
 def shade_rows_flat(row_min, row_max, ids, width, height, faces, clip, eye, normals, colors,
                     has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba):
     """``shade_rows`` for flat shading."""
@@ -369,7 +369,7 @@ def shade_rows_flat(row_min, row_max, ids, width, height, faces, clip, eye, norm
                has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba)
 
 
-@kernel
+@fragment_kernel
 def shade_rows_gouraud(row_min, row_max, ids, width, height, faces, clip, eye, normals, colors,
                        has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba):
     """``shade_rows`` for Gouraud shading."""
@@ -377,7 +377,7 @@ def shade_rows_gouraud(row_min, row_max, ids, width, height, faces, clip, eye, n
                has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba)
 
 
-@kernel
+@fragment_kernel
 def shade_rows_phong(row_min, row_max, ids, width, height, faces, clip, eye, normals, colors,
                      has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba):
     """``shade_rows`` for Phong shading."""
@@ -385,7 +385,7 @@ def shade_rows_phong(row_min, row_max, ids, width, height, faces, clip, eye, nor
                has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba)
 
 
-@kernel
+@fragment_kernel
 def shade_rows_constant(row_min, row_max, ids, width, rgba, color):
     """Unlit without vertex colours: ``rgba`` (4,) float32 into every pixel of rows
     ``row_min..row_max`` whose id is a face."""
@@ -445,7 +445,7 @@ def face_planes3(adj, values, i0, i1, i2):
             + (adj[0] + adj[3] + adj[6], adj[1] + adj[4] + adj[7], adj[2] + adj[5] + adj[8]))
 
 
-@kernel
+@fragment_kernel
 def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, colors, color,
                             adj, coef):
     """Unlit with vertex colours ((V, 3) or (V, 4)), interpolated perspective-correctly;
@@ -517,7 +517,7 @@ def lambert_span(row_color, c0, c1, sx, yn, planes3, dir_lights, rgba):
                     dir_lights[i, 2], dir_lights[i, 3], dir_lights[i, 4], dir_lights[i, 5])
 
 
-@kernel
+@fragment_kernel
 def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights,
                        rgba, color):
     """Phong shading reduced to Lambert (OpenGL 2.1 §2.14.1 with a black specular, only
@@ -546,7 +546,7 @@ def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normal
             c = end
 
 
-@kernel
+@fragment_kernel
 def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
                                 dir_lights, rgba, color, uvs, rest, texels, table, tex, planes):
     """``shade_rows_lambert`` with a texture modulating the diffuse colour: ``uvs`` (V, 2),
@@ -586,7 +586,7 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
             c = end
 
 
-@kernel
+@fragment_kernel
 def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye, normals,
                           material, lights, ambient, color, base, rgba):
     """Phong shading without vertex colours, any lights and reflectance model: per run of
