@@ -148,4 +148,5 @@ if __name__ == "__main__":
     if len(sys.argv) > 2:
         from rasterjit import pipeline
         pipeline._BATCH_FACES = int(sys.argv[2])
+        pipeline._ONE_BATCH_MAX = 0          # batch even meshes that would run in one go
     print(json.dumps(measure_memory(int(sys.argv[1]) if len(sys.argv) > 1 else 0)))

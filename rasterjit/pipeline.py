@@ -7,9 +7,9 @@ triangles or pixels; every stage is one call into ``kernels/parallel.py``:
     vertex -> setup (clip, divide, viewport, snap, cull) -> bin -> raster (depth, ids) -> shade
 
 Rasterization fills a per-draw buffer of visible face ids; shading then colours each
-visible pixel once (visibility first, then shading). Large meshes run setup, bin and raster
-over batches of faces (``_BATCH_FACES``), so the per-triangle work arrays are sized to a
-batch; shading still runs once, after the last batch.
+visible pixel once (visibility first, then shading). Meshes of more than ``_ONE_BATCH_MAX``
+faces run setup, bin and raster over batches of ``_BATCH_FACES`` faces, so the per-triangle
+work arrays are sized to a batch; shading still runs once, after the last batch.
 """
 import time
 
@@ -40,13 +40,15 @@ _NO_TABLE = np.array([[0, 1, 1, 4]], np.int64)  # (read-only, as a Texture's arr
 _NO_TEXELS.setflags(write=False)               # both share one compiled signature)
 _NO_TABLE.setflags(write=False)
 CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
-# At most this many faces are set up, binned and rasterized at a time (a mesh of M faces
-# runs in ceil(M / _BATCH_FACES) equal batches): the records (68 bytes a slot) and band
-# lists are sized to a batch, not to the mesh; depth and visible ids carry over from batch
-# to batch and shading runs once, so images are those of one batch. Measured (dragon and
-# sphere scenes): every batch costs three more parallel regions, which on a busy machine
-# each wait for a descheduled thread; 4M keeps draws up to 4M faces in one batch.
-_BATCH_FACES = 1 << 22
+# A mesh of up to _ONE_BATCH_MAX faces is set up, binned and rasterized in one go; a larger
+# one in ceil(M / _BATCH_FACES) equal batches of faces: the records (68 bytes a slot) and
+# band lists are sized to a batch, not to the mesh; depth and visible ids carry over from
+# batch to batch and shading runs once, so images are those of one batch. Measured
+# (2026-12-13, quiet machine, fastest of 8): the 4M sphere 139 ms in one batch, 158 ms in
+# batches of 1M; the 14M dragon 436 ms in batches of 4M, 403 ms in batches of 1M (and 58 ->
+# 46 bytes a triangle beyond the mesh).
+_ONE_BATCH_MAX = 1 << 22
+_BATCH_FACES = 1 << 20
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
@@ -205,7 +207,8 @@ class Pipeline:
         with parallel_section(), thread_count(self.threads):
             frame.vertex_stage()
             clock.lap("vertex")
-            n_batches = -(-mesh.n_faces // _BATCH_FACES)
+            n_batches = (1 if mesh.n_faces <= _ONE_BATCH_MAX
+                         else -(-mesh.n_faces // _BATCH_FACES))
             for batch in range(n_batches):                      # in submission order
                 f0 = batch * mesh.n_faces // n_batches
                 frame.setup_stage(f0, (batch + 1) * mesh.n_faces // n_batches)

@@ -43,6 +43,7 @@ def draw_both(monkeypatch, meshes, batch, setup=None, **draw):
     out = []
     for size in (1 << 40, batch):
         monkeypatch.setattr(pipeline, "_BATCH_FACES", size)
+        monkeypatch.setattr(pipeline, "_ONE_BATCH_MAX", 0)
         pipe = scene_pipe()
         if setup:
             setup(pipe)
@@ -75,6 +76,7 @@ def test_depth_functions_batches_identical(monkeypatch, func):
     a_b = []
     for size in (1 << 40, 13):
         monkeypatch.setattr(pipeline, "_BATCH_FACES", size)
+        monkeypatch.setattr(pipeline, "_ONE_BATCH_MAX", 0)
         pipe = scene_pipe()
         stats = []
         pipe.draw(meshes[0], shading="unlit")
