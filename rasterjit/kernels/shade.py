@@ -257,17 +257,27 @@ def vertex_lighting(v0, v1, eye, normals, colors, has_colors, material, lights, 
 
 
 @inline_kernel
+def face_adjugate(clip, i0, i1, i2):
+    """The rows of the adjugate of [V0 V1 V2] (V = (x, y, w) in clip space) as a 9-tuple,
+    vertex 0's three coefficients first: scalars, so a per-run set-up stays in registers
+    (``face_weights_setup`` stores them in an array)."""
+    x0, y0, w0 = clip[i0, 0], clip[i0, 1], clip[i0, 3]
+    x1, y1, w1 = clip[i1, 0], clip[i1, 1], clip[i1, 3]
+    x2, y2, w2 = clip[i2, 0], clip[i2, 1], clip[i2, 3]
+    return (y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2,
+            y2 * w0 - w2 * y0, w2 * x0 - x2 * w0, x2 * y0 - y2 * x0,
+            y0 * w1 - w0 * y1, w0 * x1 - x0 * w1, x0 * y1 - y0 * x1)
+
+
+@inline_kernel
 def face_weights_setup(clip, i0, i1, i2, adj):
     """Rows of the adjugate of [V0 V1 V2] (V = (x, y, w) in clip space) into ``adj`` (3, 3):
-    the perspective-correct weights at NDC (x, y) are ``adj @ (x, y, 1)``, normalized."""
-    for row in range(3):
-        a = (i1, i2, i0)[row]
-        b = (i2, i0, i1)[row]
-        ax, ay, aw = clip[a, 0], clip[a, 1], clip[a, 3]
-        bx, by, bw = clip[b, 0], clip[b, 1], clip[b, 3]
-        adj[row, 0] = ay * bw - aw * by
-        adj[row, 1] = aw * bx - ax * bw
-        adj[row, 2] = ax * by - ay * bx
+    the perspective-correct weights at NDC (x, y) are ``adj @ (x, y, 1)``, normalized
+    (``face_adjugate``, stored)."""
+    a = face_adjugate(clip, i0, i1, i2)
+    adj[0, 0], adj[0, 1], adj[0, 2] = a[0], a[1], a[2]
+    adj[1, 0], adj[1, 1], adj[1, 2] = a[3], a[4], a[5]
+    adj[2, 0], adj[2, 1], adj[2, 2] = a[6], a[7], a[8]
 
 
 @kernel
@@ -410,19 +420,6 @@ def face_attribute_planes(clip, i0, i1, i2, values, n_values, adj, coef):
             coef[a, j] = (adj[0, j] * values[i0, a] + adj[1, j] * values[i1, a]
                           + adj[2, j] * values[i2, a])
         coef[n_values, j] = adj[0, j] + adj[1, j] + adj[2, j]
-
-
-@inline_kernel
-def face_adjugate(clip, i0, i1, i2):
-    """``face_weights_setup`` in scalars (no scratch array, so the per-run set-up stays in
-    registers): the rows of the adjugate, vertex 0's three coefficients first, as a
-    9-tuple."""
-    x0, y0, w0 = clip[i0, 0], clip[i0, 1], clip[i0, 3]
-    x1, y1, w1 = clip[i1, 0], clip[i1, 1], clip[i1, 3]
-    x2, y2, w2 = clip[i2, 0], clip[i2, 1], clip[i2, 3]
-    return (y1 * w2 - w1 * y2, w1 * x2 - x1 * w2, x1 * y2 - y1 * x2,
-            y2 * w0 - w2 * y0, w2 * x0 - x2 * w0, x2 * y0 - y2 * x0,
-            y0 * w1 - w0 * y1, w0 * x1 - x0 * w1, x0 * y1 - y0 * x1)
 
 
 @inline_kernel
