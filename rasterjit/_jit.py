@@ -64,10 +64,15 @@ KERNEL_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "kernels")
 
 
 def _cache_dirs():
-    """Where Numba may keep cached kernels of ``rasterjit/kernels``."""
+    """Where Numba may keep cached kernels of ``rasterjit/kernels``: the ``__pycache__``
+    beside them, and under ``NUMBA_CACHE_DIR`` the folder Numba names after the kernel
+    directory, ``kernels_<sha1 of its absolute path>`` (``numba.core.caching``,
+    ``_CacheLocator.get_suitable_cache_subpath``; older Numba versions mirrored the path)."""
     dirs = [os.path.join(KERNEL_DIR, "__pycache__")]
     root = os.environ.get("NUMBA_CACHE_DIR")
     if root:
+        hashed = hashlib.sha1(KERNEL_DIR.encode()).hexdigest()
+        dirs.append(os.path.join(root, f"{os.path.basename(KERNEL_DIR)}_{hashed}"))
         dirs.append(os.path.join(root, os.path.splitdrive(KERNEL_DIR)[1].lstrip(os.sep)))
     return dirs
 

@@ -1,0 +1,41 @@
+"""The kernel cache is dropped when any kernel source changes (``_jit.drop_stale_cache``),
+wherever Numba keeps it: beside the kernels or under ``NUMBA_CACHE_DIR``."""
+import os
+import subprocess
+import sys
+import textwrap
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def run(code, cache_dir):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir), PYTHONPATH=ROOT)
+    out = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], env=env, cwd=ROOT,
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_stale_stamp_drops_the_kernels_numba_cached_under_numba_cache_dir(tmp_path):
+    # compile and cache one small kernel, then list where Numba put its files
+    listing = run("""
+        import glob, os
+        import numpy as np
+        import rasterjit as rj
+        from rasterjit import _jit
+        rj.Pipeline(8, 8).draw(rj.Mesh([[-1, -1, 0], [1, -1, 0], [0, 1, 0]], [[0, 1, 2]]),
+                               shading="unlit")
+        for d in _jit._cache_dirs():
+            for f in glob.glob(os.path.join(d, "*.nbi")):
+                print(f)
+    """, tmp_path)
+    cached = [line for line in listing.splitlines() if line.startswith(str(tmp_path))]
+    assert cached, "no cached kernel found in the folders drop_stale_cache cleans"
+    folder = os.path.dirname(cached[0])
+    # a stamp from other kernel sources: the next import must delete the cached kernels
+    with open(os.path.join(folder, "rasterjit-kernels.stamp"), "w") as f:
+        f.write("kernel sources of another version")
+    run("import rasterjit", tmp_path)
+    assert not any(os.path.exists(f) for f in cached)
+    with open(os.path.join(folder, "rasterjit-kernels.stamp")) as f:
+        assert f.read() != "kernel sources of another version"
