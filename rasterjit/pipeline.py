@@ -28,7 +28,7 @@ from .kernels.blend import BLEND_MODES, BLEND_NONE
 from .kernels.fragment import MODULATE, TEXTURE_MODES
 from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
-from .kernels.shade import (BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
+from .kernels.shade import (BLINN, BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
                             PHONG, PHONG_MODEL, PHONG_RUNS, SHADING_MODES, UNLIT,
                             UNLIT_COLORS)
 from .lights import pack_lights
@@ -349,7 +349,8 @@ class _DrawState:
         self.win_xy = self._buffer("win_xy", (n, 2), np.int32)
         self.win_z = self._buffer("win_z", n)
         use_normals = self.mode in (GOURAUD, PHONG)
-        use_eye = self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS)  # not unlit, Lambert
+        # eye-space positions: for the view vector and point lights (not unlit or Lambert)
+        use_eye = self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS, BLINN)
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)
         self.eye = self._buffer("eye", (n if use_eye else 0, 3))
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3))
@@ -487,6 +488,10 @@ class _DrawState:
         elif variant == LAMBERT:
             parallel.shade_stage_lambert(ids, width, height, faces, clip, normals,
                                          self.dir_lights, self.rgba, color)
+        elif variant == BLINN:
+            parallel.shade_stage_blinn(ids, width, height, faces, clip, normals, self.eye,
+                                       self.dir_lights, self.rgba, self.material[10],
+                                       self.whole_shininess, color)
         elif variant == PHONG_RUNS:
             parallel.shade_stage_phong_runs(ids, width, height, faces, clip, self.eye, normals,
                                             self.material, self.lights, self.light_model,
@@ -508,6 +513,16 @@ class _DrawState:
                    self.mesh.colors is not None, self.vertex_rgba, self.material, self.lights,
                    self.light_model, color)
 
+    def constant_term(self):
+        """The Lambert kernels' constant rgba: emission + ambient colour · scene ambient, and
+        the material's alpha."""
+        mat = self.material
+        rgba = np.zeros(4)
+        ambient_rgb = mat[3:6] if mat[14] != 0.0 else mat[0:3]
+        rgba[:3] = mat[11:14] + ambient_rgb * self.ambient
+        rgba[3] = mat[6]
+        return rgba
+
     def shade_variant(self):
         """The shading kernel for this draw (DESIGN.md: chosen once per draw, not tested per
         pixel), with the Lambert light table (L, 6) and constant rgba (4,) it uses."""
@@ -525,9 +540,7 @@ class _DrawState:
         if (self.mode == PHONG and not has_colors and not mat[7:10].any()
                 and (lights[:, 0] == 1.0).all() and not self.two_sided
                 and mat[15] in (BLINN_PHONG, PHONG_MODEL)):
-            ambient_rgb = mat[3:6] if mat[14] != 0.0 else mat[0:3]
-            rgba[:3] = mat[11:14] + ambient_rgb * self.ambient
-            rgba[3] = mat[6]
+            rgba = self.constant_term()
             dir_lights = np.ascontiguousarray(
                 np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7]])
             if textured:                # the part of rgba the texture does not modulate
@@ -536,6 +549,17 @@ class _DrawState:
                                                          else mat[0:3] * self.ambient[:3])
                 return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
+        if (self.mode == PHONG and not has_colors and not textured
+                and (lights[:, 0] == 1.0).all() and not self.two_sided
+                and mat[15] == BLINN_PHONG):
+            # Lambert plus a Blinn-Phong specular: Kd·I and Ks·I per light, and the
+            # shininess as a whole number for the power by squaring (< 256), else -1
+            rgba = self.constant_term()
+            dir_lights = np.ascontiguousarray(
+                np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7], mat[7:10] * lights[:, 4:7]])
+            s = mat[10]
+            self.whole_shininess = int(s) if s == int(s) and s < 256 else -1
+            return BLINN, dir_lights, rgba
         if self.mode == PHONG and not has_colors and not textured:
             return PHONG_RUNS, dir_lights, rgba
         return self.mode, dir_lights, rgba

@@ -460,8 +460,42 @@ def test_phong_runs_variant_matches_the_general_phong_kernel(model, two_sided, m
     assert np.abs(images[0] - images[1]).max() < 1e-5
 
 
+@pytest.mark.parametrize("shininess", [24.0, 13.7, 0.0, 300.0])
+def test_blinn_variant_matches_the_general_phong_kernel(shininess, monkeypatch):
+    # one-sided Blinn-Phong with only directional lights runs by runs with a vectorized
+    # specular (the power by squaring for a whole shininess below 256, else pow); with
+    # vertex colours equal to the material's diffuse it takes the general per-pixel kernel
+    pipe = rj.Pipeline(96, 72)
+    pipe.view = rj.look_at((0.4, 0.3, 3), (0, 0, 0), (0, 1, 0))
+    pipe.projection = rj.perspective(40, 96 / 72, 0.5, 10)
+    pipe.lights = [rj.AmbientLight((0.1, 0.2, 0.1)), rj.DirectionalLight((-1, -1, -1), (1, 0.9, 0.8)),
+                   rj.DirectionalLight((1, 0.2, -1), (0.2, 0.3, 0.4), space="camera"),
+                   rj.DirectionalLight((0, 0, -1), (0.3, 0.3, 0.3))]
+    sphere = rj.shapes.sphere_with_triangles(3000, radius=1.2)
+    diffuse = (0.8, 0.5, 0.3, 0.9)
+    material = rj.Material(ambient=(0.3, 0.2, 0.1), diffuse=diffuse, specular=(0.6, 0.5, 0.4),
+                           shininess=shininess, emission=(0.05, 0, 0))
+    colored = rj.Mesh(sphere.vertices, sphere.faces, normals=sphere.normals,
+                      colors=np.tile(diffuse, (sphere.n_vertices, 1)))
+    from rasterjit.kernels import parallel
+    calls = []
+    blinn = parallel.shade_stage_blinn
+    monkeypatch.setattr(parallel, "shade_stage_blinn", lambda *args: calls.append(1) or blinn(*args))
+    images = []
+    for mesh in (sphere, colored):
+        pipe.clear()
+        pipe.draw(mesh, material=material, shading="phong")
+        images.append(pipe.color.copy())
+    assert calls == [1]
+    lit = pipe.depth < 1
+    assert lit.mean() > 0.4
+    if 0 < shininess < 100:                     # a highlight brighter than the diffuse part
+        assert images[0][..., 0].max() > 0.95 and images[0][lit][:, 0].min() < 0.5
+    assert np.abs(images[0] - images[1]).max() < 1e-5
+
+
 def test_lambert_and_constant_variants_match_the_general_shading_kernels():
-    # a black specular selects the Lambert kernel; a negligible one the general Phong kernel
+    # a black specular selects the Lambert kernel; vertex colours the general Phong kernel
     pipe = rj.Pipeline(96, 72)
     pipe.view = rj.look_at((0.4, 0.3, 3), (0, 0, 0), (0, 1, 0))
     pipe.projection = rj.perspective(40, 96 / 72, 0.5, 10)
@@ -469,11 +503,12 @@ def test_lambert_and_constant_variants_match_the_general_shading_kernels():
                    rj.DirectionalLight((1, 0, -1), (0.2, 0.3, 0.4), space="camera")]
     sphere = rj.shapes.sphere_with_triangles(3000, radius=1.2)
     images = []
-    for specular in ((0, 0, 0), (1e-12, 1e-12, 1e-12)):
+    colored = rj.Mesh(sphere.vertices, sphere.faces, normals=sphere.normals,
+                      colors=np.tile((0.8, 0.5, 0.3, 0.9), (sphere.n_vertices, 1)))
+    for mesh in (sphere, colored):     # vertex colours take the general Phong kernel
         pipe.clear()
-        material = rj.Material(diffuse=(0.8, 0.5, 0.3, 0.9), specular=specular,
-                               emission=(0.05, 0, 0))
-        pipe.draw(sphere, material=material, shading="phong")
+        material = rj.Material(diffuse=(0.8, 0.5, 0.3, 0.9), emission=(0.05, 0, 0))
+        pipe.draw(mesh, material=material, shading="phong")
         images.append(pipe.color.copy())
     assert (images[0][:, :, 0] > 0.3).mean() > 0.3
     assert np.abs(images[0] - images[1]).max() < 1e-5

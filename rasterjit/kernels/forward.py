@@ -18,6 +18,7 @@ import numpy as np
 from .._jit import fragment_kernel
 from .blend import blend_into
 from .fragment import general_face_setup, general_fragment
+from .texture import SPAN, sample_span
 from .interp import HALF, SUBPIXEL
 from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
 
@@ -26,10 +27,15 @@ from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
 def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                  depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                 ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black):
+                 ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black, taps, tap_w,
+                 trgba):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
-    ``tex`` are scratch (see ``fragment.shade_rows_general``). Returns fragments written."""
+    ``tex`` are scratch (see ``fragment.shade_rows_general``). The texture is sampled a
+    span of a row at a time (``texture.sample_span``), before the depth test of the span's
+    fragments. Returns fragments written."""
+    ndc_dx = 2.0 / width
+    textured = tex[0] != 0
     depth_func = state[0]
     depth_write = state[1] != 0
     blend = state[2]
@@ -37,37 +43,47 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
     written = 0
     last = -1
     for i in range(i0, i1):
-        k = items[i]
-        x0, x1, x2 = np.int64(rec_fx[k, 0]), np.int64(rec_fx[k, 1]), np.int64(rec_fx[k, 2])
-        y0, y1, y2 = np.int64(rec_fy[k, 0]), np.int64(rec_fy[k, 1]), np.int64(rec_fy[k, 2])
+        rec = items[i]
+        x0, x1, x2 = np.int64(rec_fx[rec, 0]), np.int64(rec_fx[rec, 1]), np.int64(rec_fx[rec, 2])
+        y0, y1, y2 = np.int64(rec_fy[rec, 0]), np.int64(rec_fy[rec, 1]), np.int64(rec_fy[rec, 2])
         e[0], e[1], e[2] = edge_coefficients(x0, y0, x1, y1)
         e[3], e[4], e[5] = edge_coefficients(x1, y1, x2, y2)
         e[6], e[7], e[8] = edge_coefficients(x2, y2, x0, y0)
-        face = rec_face[k]
+        face = rec_face[rec]
         if face != last:
             last = face
             general_face_setup(mode, face, faces, clip, eye, colors, has_colors, uvs, material,
                                lights, ambient, tex, adj, planes, lit, base, black)
-        za, zx, zy = rec_z[k, 0], rec_z[k, 1], rec_z[k, 2]
-        tiny = rec_box[k, 1] - rec_box[k, 0] < TINY_COLUMNS
-        for r in range(max(row_min, rec_box[k, 2]), min(row_max, rec_box[k, 3]) + 1):
+        za, zx, zy = rec_z[rec, 0], rec_z[rec, 1], rec_z[rec, 2]
+        tiny = rec_box[rec, 1] - rec_box[rec, 0] < TINY_COLUMNS
+        for r in range(max(row_min, rec_box[rec, 2]), min(row_max, rec_box[rec, 3]) + 1):
             py = np.int64(r) * SUBPIXEL + HALF
-            lo, hi = span_bound(e[0], e[1] * py + e[2], np.int64(rec_box[k, 0]),
-                                np.int64(rec_box[k, 1]))
+            lo, hi = span_bound(e[0], e[1] * py + e[2], np.int64(rec_box[rec, 0]),
+                                np.int64(rec_box[rec, 1]))
             lo, hi = span_bound(e[3], e[4] * py + e[5], lo, hi)
             lo, hi = span_bound(e[6], e[7] * py + e[8], lo, hi)
-            start = rec_box[k, 0] if tiny else lo   # depth stepped as raster.py steps it,
+            start = rec_box[rec, 0] if tiny else lo   # depth stepped as raster.py steps it,
             zrow = za + zx * (start + 0.5) + zy * (r + 0.5)  # so both paths agree exactly
+            row_yn = 1.0 - 2.0 * (r + 0.5) / height
+            t = SPAN                                # this fragment's row in trgba
             for c in range(lo, hi + 1):
+                if t == SPAN:
+                    t = 0
+                    if textured:
+                        sample_span(texels, table, tex, planes, c, min(SPAN, hi + 1 - c), ndc_dx,
+                                    row_yn, width, height, taps, tap_w, trgba)
                 p = r * width + c
                 z = zrow + zx * (c - start)
                 z = z if z > 0.0 else 0.0
                 zf = np.float32(z if z < 1.0 else 1.0)
+                t += 1
                 if not depth_passes(depth_func, zf, depth[p]):
                     continue
                 general_fragment(mode, face, c, r, width, height, faces, eye, normals, colors,
                                  has_colors, vertex_rgba, vertex_rest, material, lights,
-                                 ambient, texels, table, tex, adj, planes, lit, base, rgba)
+                                 ambient, tex, trgba[0, t - 1], trgba[1, t - 1],
+                                 trgba[2, t - 1], trgba[3, t - 1], adj, planes, lit, base,
+                                 rgba)
                 if alpha_test and not rgba[3] >= alpha_ref:
                     continue
                 if depth_write:

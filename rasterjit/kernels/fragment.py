@@ -18,13 +18,15 @@ the fragment colour (GL_REPLACE), no lighting.
 
 ``tex`` (5,) int64: [0] 1 when textured, [1] ``MODULATE`` / ``REPLACE``, [2] filter,
 [3] wrap u, [4] wrap v (codes of ``texture.py``); ``texels`` and ``table`` as there.
-Texture coordinates are interpolated and sampled by ``texture.sample_at``.
+Texture coordinates are interpolated and sampled a span of pixels at a time by
+``texture.sample_span`` (into ``trgba`` scratch, (4, SPAN)); ``general_fragment`` takes the
+texture's colour at its pixel.
 """
 
 from .._jit import fragment_kernel, inline_kernel
 from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
                     phong_point)
-from .texture import sample_at
+from .texture import SPAN, sample_span
 
 TEXTURE_MODES = ("modulate", "replace")
 MODULATE, REPLACE = 0, 1
@@ -58,20 +60,20 @@ def general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs, mater
 
 @inline_kernel
 def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, has_colors,
-                     vertex_rgba, vertex_rest, material, lights, ambient, texels, table, tex,
+                     vertex_rgba, vertex_rest, material, lights, ambient, tex, tr, tg, tb, ta,
                      adj, planes, lit, base, out):
     """The rgba of face ``f`` at the centre of pixel (column ``c``, row ``r``) into ``out``
-    (4,), after ``general_face_setup`` for ``f``. ``vertex_rgba`` / ``vertex_rest``: Gouraud's
-    per-vertex L and R (R read only when textured)."""
+    (4,), after ``general_face_setup`` for ``f``; (``tr``, ``tg``, ``tb``, ``ta``) is the
+    texture's colour there (read only when textured). ``vertex_rgba`` / ``vertex_rest``:
+    Gouraud's per-vertex L and R (R read only when textured)."""
     xn = 2.0 * (c + 0.5) / width - 1.0
     yn = 1.0 - 2.0 * (r + 0.5) / height
-    tr, tg, tb, ta = 1.0, 1.0, 1.0, 1.0
     textured = tex[0] != 0
-    if textured:
-        tr, tg, tb, ta = sample_at(texels, table, tex, planes, xn, yn, width, height)
-        if tex[1] == REPLACE:
-            out[0], out[1], out[2], out[3] = tr, tg, tb, ta
-            return
+    if not textured:
+        tr, tg, tb, ta = 1.0, 1.0, 1.0, 1.0
+    elif tex[1] == REPLACE:
+        out[0], out[1], out[2], out[3] = tr, tg, tb, ta
+        return
     i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
     w0 = adj[0, 0] * xn + adj[0, 1] * yn + adj[0, 2]
     w1 = adj[1, 0] * xn + adj[1, 1] * yn + adj[1, 2]
@@ -113,25 +115,39 @@ def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, 
 @fragment_kernel
 def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, eye, normals,
                        colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                       ambient, texels, table, tex, color, adj, planes, lit, base, rgba, black):
+                       ambient, texels, table, tex, color, adj, planes, lit, base, rgba, black,
+                       taps, tap_w, trgba):
     """Deferred general shading: colour every pixel of rows ``row_min..row_max`` whose id is
     a face (>= 0) into the flat float32 ``color``, with per-face set-up once per run of
-    pixels of one face. ``adj``, ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,),
-    ``black`` (like ``material``) are scratch."""
-    last = -1
+    pixels of one face and the texture sampled a span of the run at a time. ``adj``,
+    ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,), ``black`` (like
+    ``material``), ``taps``, ``tap_w``, ``trgba`` (4, SPAN) are scratch."""
+    sx = 2.0 / width
+    textured = tex[0] != 0
     for r in range(row_min, row_max + 1):
-        for c in range(width):
-            p = r * width + c
-            f = ids[p]
-            if f < 0:
-                continue
-            if f != last:
-                last = f
+        yn = 1.0 - 2.0 * (r + 0.5) / height
+        c = 0
+        while c < width:
+            f = ids[r * width + c]
+            end = c + 1
+            while end < width and ids[r * width + end] == f:
+                end += 1
+            if f >= 0:
                 general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs,
                                    material, lights, ambient, tex, adj, planes, lit, base,
                                    black)
-            general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors,
-                             has_colors, vertex_rgba, vertex_rest, material, lights, ambient,
-                             texels, table, tex, adj, planes, lit, base, rgba)
-            for ch in range(4):
-                color[4 * p + ch] = rgba[ch]
+                for q0 in range(c, end, SPAN):
+                    n = min(SPAN, end - q0)
+                    if textured:
+                        sample_span(texels, table, tex, planes, q0, n, sx, yn, width, height,
+                                    taps, tap_w, trgba)
+                    for k in range(n):
+                        general_fragment(mode, f, q0 + k, r, width, height, faces, eye,
+                                         normals, colors, has_colors, vertex_rgba,
+                                         vertex_rest, material, lights, ambient, tex,
+                                         trgba[0, k], trgba[1, k], trgba[2, k], trgba[3, k],
+                                         adj, planes, lit, base, rgba)
+                        p = 4 * (r * width + q0 + k)
+                        for ch in range(4):
+                            color[p + ch] = rgba[ch]
+            c = end

@@ -31,7 +31,7 @@ from .bin import BAND_ROWS, bin_offsets, fill_bins
 from .clip import MAX_POLY
 from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
 from .setup import setup_clipped, setup_faces
-from .shade import (shade_rows_constant, shade_rows_flat, shade_rows_gouraud,
+from .shade import (shade_rows_blinn, shade_rows_constant, shade_rows_flat, shade_rows_gouraud,
                     shade_rows_lambert, shade_rows_phong, shade_rows_phong_runs,
                     shade_rows_unlit_colors, vertex_lighting)
 from .vertex import transform_eye, transform_normals, transform_positions
@@ -273,6 +273,19 @@ def shade_stage_lambert(ids, width, height, faces, clip, normals, dir_lights, rg
 
 
 @parallel_kernel
+def shade_stage_blinn(ids, width, height, faces, clip, normals, eye, dir_lights, rgba_const,
+                      shininess, whole, color):
+    """Lambert with a Blinn-Phong specular: ``shade_rows_blinn`` band by band."""
+    n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
+    spec = np.empty((n_bands, width))
+    for band in prange(n_bands):
+        row_min = band * BAND_ROWS
+        shade_rows_blinn(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width, height,
+                         faces, clip, normals, eye, dir_lights, rgba_const, shininess, whole,
+                         color, spec[band])
+
+
+@parallel_kernel
 def shade_stage_phong_runs(ids, width, height, faces, clip, eye, normals, material, lights,
                            ambient, color):
     """Phong without vertex colours: ``shade_rows_phong_runs`` band by band."""
@@ -335,6 +348,7 @@ def shade_stage_phong(ids, width, height, faces, clip, eye, normals, colors, has
 from .forward import forward_band
 from .fragment import shade_rows_general
 from .shade import shade_rows_lambert_textured
+from .texture import SPAN
 
 
 @parallel_kernel
@@ -344,12 +358,15 @@ def shade_stage_lambert_textured(ids, width, height, faces, clip, normals, dir_l
     by band; ``rest`` (4,) the lit colour without the diffuse part."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
     planes = np.empty((n_bands, 3, 3))
+    taps = np.empty((n_bands, 4, SPAN), np.int64)
+    tap_w = np.empty((n_bands, 4, SPAN))
+    trgba = np.empty((n_bands, 4, SPAN))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_lambert_textured(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids,
                                     width, height, faces, clip, normals, dir_lights,
                                     rgba_const, color, uvs, rest, texels, table, tex,
-                                    planes[band])
+                                    planes[band], taps[band], tap_w[band], trgba[band])
 
 
 @parallel_kernel
@@ -365,13 +382,16 @@ def shade_general_stage(ids, width, height, mode, faces, clip, eye, normals, col
     base = np.empty((n_bands, 4))
     rgba = np.empty((n_bands, 4))
     black = np.empty((n_bands, material.shape[0]))
+    taps = np.empty((n_bands, 4, SPAN), np.int64)
+    tap_w = np.empty((n_bands, 4, SPAN))
+    trgba = np.empty((n_bands, 4, SPAN))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_general(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                            height, mode, faces, clip, eye, normals, colors, has_colors,
                            vertex_rgba, vertex_rest, uvs, material, lights, ambient, texels,
                            table, tex, color, adj[band], planes[band], lit[band], base[band],
-                           rgba[band], black[band])
+                           rgba[band], black[band], taps[band], tap_w[band], trgba[band])
 
 
 @parallel_kernel
@@ -390,6 +410,9 @@ def forward_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, d
     base = np.empty((n_bands, 4))
     rgba = np.empty((n_bands, 4))
     black = np.empty((n_bands, material.shape[0]))
+    taps = np.empty((n_bands, 4, SPAN), np.int64)
+    tap_w = np.empty((n_bands, 4, SPAN))
+    trgba = np.empty((n_bands, 4, SPAN))
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
@@ -399,5 +422,6 @@ def forward_stage(items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box, d
                                      mode, faces, clip, eye, normals, colors, has_colors,
                                      vertex_rgba, vertex_rest, uvs, material, lights, ambient,
                                      texels, table, tex, edges[band], adj[band], planes[band],
-                                     lit[band], base[band], rgba[band], black[band])
+                                     lit[band], base[band], rgba[band], black[band],
+                                     taps[band], tap_w[band], trgba[band])
     return written.sum()

@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from .._jit import fragment_kernel, inline_kernel, kernel
-from .texture import sample_at
+from .texture import SPAN, sample_span
 
 UNLIT = 0
 FLAT = 1
@@ -49,6 +49,7 @@ LAMBERT = 6
 LAMBERT_TEXTURED = 7        # LAMBERT with a "modulate" texture (deferred draws)
 PHONG_RUNS = 8              # Phong without vertex colours: the general lighting per pixel,
                             # the normal and position from attribute planes set up per run
+BLINN = 9                   # LAMBERT with a Blinn-Phong specular (directional lights only)
 # reflectance models (``material[15]``), read once per lit point: the branches are uniform
 # over a draw
 REFLECTANCE_MODELS = ("blinn-phong", "phong", "oren-nayar", "cook-torrance")
@@ -543,13 +544,116 @@ def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normal
             c = end
 
 
+@inline_kernel
+def whole_power(x, e):
+    """``x ** e`` for a whole exponent 0 <= e < 256 by squaring, as selects (no branches,
+    no libm call), so a loop of it vectorizes; 0 ** 0 is 1, as OpenGL's specular term has
+    it. Within a few ulps of ``pow``."""
+    result = 1.0
+    for bit in range(8):
+        result = result * x if (e >> bit) & 1 else result
+        x = x * x
+    return result
+
+
+@inline_kernel
+def blinn_run(row_color, c0, c1, sx, yn, n3, e3, lx, ly, lz, sr, sg, sb, shininess, whole,
+              spec):
+    """Blinn-Phong specular of one directional light over the run ``c0..c1-1`` of one face,
+    added to the colour there: ``max(n·h, 0)^s·Ks·I`` where n·l > 0 (OpenGL 2.1 §2.14.1),
+    h = l + v normalized, v = −p/|p| towards the eye at the origin. ``n3`` and ``e3`` are
+    the ``face_planes3`` of the normals and of the eye-space positions (the same weight-sum
+    plane); ``spec`` (>= run length) is scratch. First a straight-line loop (selects only,
+    vectorized by LLVM) of the normalized half-vector cosine, then the power: by squaring
+    for a whole shininess ``whole`` >= 0 (vectorized), else one ``pow`` a pixel."""
+    ax, bx = n3[0], n3[1] * yn + n3[2]
+    ay, by = n3[3], n3[4] * yn + n3[5]
+    az, bz = n3[6], n3[7] * yn + n3[8]
+    at, bt = n3[9], n3[10] * yn + n3[11]
+    pxa, pxb = e3[0], e3[1] * yn + e3[2]
+    pya, pyb = e3[3], e3[4] * yn + e3[5]
+    pza, pzb = e3[6], e3[7] * yn + e3[8]
+    n = c1 - c0
+    for i in range(n):
+        xn = (c0 + i + 0.5) * sx - 1.0
+        total = at * xn + bt
+        inv = 1.0 / total if total != 0.0 else 1.0
+        nx = (ax * xn + bx) * inv
+        ny = (ay * xn + by) * inv
+        nz = (az * xn + bz) * inv
+        px = (pxa * xn + pxb) * inv
+        py = (pya * xn + pyb) * inv
+        pz = (pza * xn + pzb) * inv
+        length2 = nx * nx + ny * ny + nz * nz
+        nscale = 1.0 / math.sqrt(length2 if length2 > 0.0 else 1.0)
+        plen2 = px * px + py * py + pz * pz
+        pscale = -1.0 / math.sqrt(plen2 if plen2 > 0.0 else 1.0)
+        vx = px * pscale if plen2 > 0.0 else 0.0
+        vy = py * pscale if plen2 > 0.0 else 0.0
+        vz = pz * pscale if plen2 > 0.0 else 1.0
+        hx, hy, hz = lx + vx, ly + vy, lz + vz
+        hlen2 = hx * hx + hy * hy + hz * hz
+        hscale = 1.0 / math.sqrt(hlen2 if hlen2 > 0.0 else 1.0)
+        ndoth = (nx * hx + ny * hy + nz * hz) * (nscale * hscale)
+        ndoth = ndoth if ndoth > 0.0 else 0.0
+        lit = (nx * lx + ny * ly + nz * lz) > 0.0 and hlen2 > 0.0 and length2 > 0.0
+        spec[i] = ndoth if lit else -1.0
+    if whole >= 0:
+        for i in range(n):
+            x = spec[i]
+            spec[i] = whole_power(x, whole) if x >= 0.0 else 0.0
+    else:
+        for i in range(n):
+            x = spec[i]
+            spec[i] = x ** shininess if x >= 0.0 else 0.0
+    run = row_color[4 * c0:4 * c1]
+    for i in range(n):
+        run[4 * i] += spec[i] * sr
+        run[4 * i + 1] += spec[i] * sg
+        run[4 * i + 2] += spec[i] * sb
+
+
+@fragment_kernel
+def shade_rows_blinn(row_min, row_max, ids, width, height, faces, clip, normals, eye,
+                     dir_lights, rgba, shininess, whole, color, spec):
+    """``shade_rows_lambert`` with a Blinn-Phong specular (OpenGL's): one-sided Phong with
+    only directional lights, no vertex colours, no texture. ``dir_lights`` (L, 9): unit
+    direction towards the light, Kd·I, then Ks·I; ``shininess`` the exponent, ``whole`` it
+    as an integer when it is one (else −1); ``spec`` (width,) scratch. Per run of one face,
+    ``lambert_span``, then each light's ``blinn_run``."""
+    sx = 2.0 / width
+    for r in range(row_min, row_max + 1):
+        yn = 1.0 - 2.0 * (r + 0.5) / height
+        row_ids = ids[r * width:(r + 1) * width]
+        row_color = color[4 * r * width:4 * (r + 1) * width]
+        c = 0
+        while c < width:
+            f = row_ids[c]
+            end = c + 1
+            while end < width and row_ids[end] == f:
+                end += 1
+            if f >= 0:
+                i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+                weights = face_adjugate(clip, i0, i1, i2)
+                n3 = face_planes3(weights, normals, i0, i1, i2)
+                e3 = face_planes3(weights, eye, i0, i1, i2)
+                lambert_span(row_color, c, end, sx, yn, n3, dir_lights, rgba)
+                for k in range(dir_lights.shape[0]):
+                    blinn_run(row_color, c, end, sx, yn, n3, e3, dir_lights[k, 0],
+                              dir_lights[k, 1], dir_lights[k, 2], dir_lights[k, 6],
+                              dir_lights[k, 7], dir_lights[k, 8], shininess, whole, spec)
+            c = end
+
+
 @fragment_kernel
 def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
-                                dir_lights, rgba, color, uvs, rest, texels, table, tex, planes):
+                                dir_lights, rgba, color, uvs, rest, texels, table, tex, planes,
+                                taps, tap_w, trgba):
     """``shade_rows_lambert`` with a texture modulating the diffuse colour: ``uvs`` (V, 2),
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
     when the ambient colour does not follow the diffuse), the packed texture and its codes
-    ``tex`` (``fragment.py``); ``planes`` (3, 3) scratch. Per run of one face,
+    ``tex`` (``fragment.py``); ``planes`` (3, 3), ``taps``, ``tap_w``, ``trgba``
+    (4, SPAN) scratch. Per run of one face,
     ``lambert_span``, then each pixel becomes ``rest + t·(lit − rest)`` with t the
     texture's rgba (``fragment.py``: lighting is affine in the diffuse colour)."""
     sx = 2.0 / width
@@ -573,13 +677,16 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
                 planes[1, 0], planes[1, 1], planes[1, 2] = attribute_plane(weights, uvs, 1,
                                                                            i0, i1, i2)
                 planes[2, 0], planes[2, 1], planes[2, 2] = planes3[9], planes3[10], planes3[11]
-                for q in range(c, end):
-                    tr, tg, tb, ta = sample_at(texels, table, tex, planes,
-                                               (q + 0.5) * sx - 1.0, yn, width, height)
-                    row_color[4 * q] = rest[0] + tr * (row_color[4 * q] - rest[0])
-                    row_color[4 * q + 1] = rest[1] + tg * (row_color[4 * q + 1] - rest[1])
-                    row_color[4 * q + 2] = rest[2] + tb * (row_color[4 * q + 2] - rest[2])
-                    row_color[4 * q + 3] *= ta
+                for q0 in range(c, end, SPAN):
+                    n = min(SPAN, end - q0)
+                    sample_span(texels, table, tex, planes, q0, n, sx, yn, width, height,
+                                taps, tap_w, trgba)
+                    for k in range(n):
+                        q = 4 * (q0 + k)
+                        row_color[q] = rest[0] + trgba[0, k] * (row_color[q] - rest[0])
+                        row_color[q + 1] = rest[1] + trgba[1, k] * (row_color[q + 1] - rest[1])
+                        row_color[q + 2] = rest[2] + trgba[2, k] * (row_color[q + 2] - rest[2])
+                        row_color[q + 3] *= trgba[3, k]
             c = end
 
 

@@ -38,13 +38,15 @@ import math
 
 import numpy as np
 
-from .._jit import inline_kernel, kernel
+from .._jit import fragment_kernel, inline_kernel, kernel
 
 NEAREST, BILINEAR, TRILINEAR = 0, 1, 2
 REPEAT, CLAMP, MIRROR = 0, 1, 2
 # |texel coordinate| limit before conversion to int64: u·W may overflow to inf for huge u
 # (far outside the texture; the texel picked there is arbitrary but always in range).
 COORD_LIMIT = 2.0 ** 62
+# texture samples per ``sample_span`` call: the size of its callers' scratch
+SPAN = 64
 
 
 @inline_kernel
@@ -110,6 +112,37 @@ def finite_or_zero(u, v):
 
 
 @inline_kernel
+def level_coords(w, h, u, v, nearest):
+    """(i, j, α, β) of a finite (u, v) in a level of ``w`` x ``h`` texels: bilinear's first
+    tap i = floor(u·W − ½) and its weight α = frac(u·W − ½) (v likewise), or for
+    ``nearest`` the texel (floor(u·W), floor(v·H)) with α = β = 0. Row ``j`` counts from
+    the bottom of the level; the indices are not yet wrapped."""
+    half = 0.0 if nearest else 0.5
+    x = texel_coord(u * w - half)
+    y = texel_coord(v * h - half)
+    xf = math.floor(x)
+    yf = math.floor(y)
+    alpha = 0.0 if nearest else x - xf
+    beta = 0.0 if nearest else y - yf
+    return np.int64(xf), np.int64(yf), alpha, beta
+
+
+@inline_kernel
+def tap_set(offset, h, stride, i0, i1, j0, j1, keep, alpha, beta):
+    """The four texel offsets (into the packed ``texels``) of columns ``i0, i1`` and rows
+    ``j0, j1`` (in range, counted from the bottom) of the level at ``offset``, and their
+    weights (1−α)(1−β), α(1−β), (1−α)β, αβ scaled by ``keep``."""
+    row0 = offset + (h - 1 - j0) * stride
+    row1 = offset + (h - 1 - j1) * stride
+    w00 = keep * (1.0 - alpha) * (1.0 - beta)
+    w10 = keep * alpha * (1.0 - beta)
+    w01 = keep * (1.0 - alpha) * beta
+    w11 = keep * alpha * beta
+    return (row0 + 4 * i0, row0 + 4 * i1, row1 + 4 * i0, row1 + 4 * i1,
+            w00, w10, w01, w11)
+
+
+@inline_kernel
 def bilinear_taps(offset, w, h, stride, wrap_u, wrap_v, u, v, keep, nearest):
     """The four texel offsets and weights of one level's sample at a finite (u, v), scaled
     by ``keep``; scalars only (the level's ``table`` row), so it costs no reference counts.
@@ -119,25 +152,12 @@ def bilinear_taps(offset, w, h, stride, wrap_u, wrap_v, u, v, keep, nearest):
     (1−α)(1−β), α(1−β), (1−α)β, αβ. GL_NEAREST (``nearest`` true): texel
     (floor(u·W), floor(v·H)), i.e. the same taps from u·W with α = β = 0, so its one texel
     has weight ``keep`` exactly and the other three weight 0. Offsets index the packed
-    ``texels`` (module docstring); row ``j`` counts from the bottom of the level.
+    ``texels`` (module docstring).
     """
-    half = 0.0 if nearest else 0.5
-    x = texel_coord(u * w - half)
-    y = texel_coord(v * h - half)
-    xf = math.floor(x)
-    yf = math.floor(y)
-    alpha = 0.0 if nearest else x - xf
-    beta = 0.0 if nearest else y - yf
-    i0, i1 = wrap_pair(np.int64(xf), w, wrap_u)
-    j0, j1 = wrap_pair(np.int64(yf), h, wrap_v)
-    row0 = offset + (h - 1 - j0) * stride
-    row1 = offset + (h - 1 - j1) * stride
-    w00 = keep * (1.0 - alpha) * (1.0 - beta)
-    w10 = keep * alpha * (1.0 - beta)
-    w01 = keep * (1.0 - alpha) * beta
-    w11 = keep * alpha * beta
-    return (row0 + 4 * i0, row0 + 4 * i1, row1 + 4 * i0, row1 + 4 * i1,
-            w00, w10, w01, w11)
+    i, j, alpha, beta = level_coords(w, h, u, v, nearest)
+    i0, i1 = wrap_pair(i, w, wrap_u)
+    j0, j1 = wrap_pair(j, h, wrap_v)
+    return tap_set(offset, h, stride, i0, i1, j0, j1, keep, alpha, beta)
 
 
 @inline_kernel
@@ -280,18 +300,98 @@ def lod_at(filter, ux, uy, vx, vy, sx_, sy_, u, v, inv, width, height, w0, h0):
 
 
 @inline_kernel
-def sample_at(texels, table, tex, planes, xn, yn, width, height):
-    """The texture's rgba at NDC (xn, yn) of a face whose texture coordinates are the
-    planes ``planes`` (3, 3) — rows U, V, S with u = U·(xn, yn, 1) / S·(xn, yn, 1), the
-    perspective-correct interpolation (``shade.face_attribute_planes``) — filtered as the
-    codes ``tex`` (5,) say ([2] filter, [3] wrap u, [4] wrap v). Trilinear takes its level
-    of detail (OpenGL 2.1 §3.8.8) from the closed-form screen derivatives of (u, v):
-    ∂u/∂x = (U_x − u·S_x) / S, times d(xn)/d(column) = 2 / width (rows likewise)."""
+def plane_uv(planes, xn, yn):
+    """(u, v, 1 / S) at NDC (xn, yn) of the texture-coordinate planes ``planes`` (3, 3),
+    rows U, V, S: u = U·(xn, yn, 1) / S·(xn, yn, 1), the perspective-correct interpolation
+    (``shade.face_attribute_planes``); 1 / S is 0 where S is 0."""
     s = planes[2, 0] * xn + planes[2, 1] * yn + planes[2, 2]
     inv = 1.0 / s if s != 0.0 else 0.0
     u = (planes[0, 0] * xn + planes[0, 1] * yn + planes[0, 2]) * inv
     v = (planes[1, 0] * xn + planes[1, 1] * yn + planes[1, 2]) * inv
+    return u, v, inv
+
+
+@inline_kernel
+def sample_at(texels, table, tex, planes, xn, yn, width, height):
+    """The texture's rgba at NDC (xn, yn) of a face whose texture coordinates are the
+    planes ``planes`` (:func:`plane_uv`), filtered as the codes ``tex`` (5,) say ([2]
+    filter, [3] wrap u, [4] wrap v). Trilinear takes its level of detail (OpenGL 2.1
+    §3.8.8) from the closed-form screen derivatives of (u, v): ∂u/∂x = (U_x − u·S_x) / S,
+    times d(xn)/d(column) = 2 / width (rows likewise)."""
+    u, v, inv = plane_uv(planes, xn, yn)
     lod = lod_at(tex[2], planes[0, 0], planes[0, 1], planes[1, 0], planes[1, 1],
                  planes[2, 0], planes[2, 1], u, v, inv, width, height, table[0, 1],
                  table[0, 2])
     return sample(texels, table, tex[2], tex[3], tex[4], u, v, lod)
+
+
+@inline_kernel
+def span_inside(table, planes, xa, xb, yn, nearest):
+    """True when every tap of level 0 at the NDC x from ``xa`` to ``xb`` on the row at
+    ``yn`` lies inside the level at least one texel from its edges, so no index needs
+    wrapping. Where S > 0 at both ends it is positive between them (S is affine), and u
+    and v, ratios of affine functions with a positive denominator, are monotone along the
+    row: the two ends bound them. The margin covers their rounding."""
+    w, h = table[0, 1], table[0, 2]
+    ua, va, inva = plane_uv(planes, xa, yn)
+    ub, vb, invb = plane_uv(planes, xb, yn)
+    if not (inva > 0.0 and invb > 0.0):
+        return False
+    half = 0.0 if nearest else 0.5
+    xa, xb = ua * w - half, ub * w - half
+    ya, yb = va * h - half, vb * h - half
+    return (min(xa, xb) >= 1.0 and max(xa, xb) <= w - 2.0
+            and min(ya, yb) >= 1.0 and max(ya, yb) <= h - 2.0)
+
+
+@fragment_kernel
+def sample_each(texels, table, tex, planes, c0, n, sx, yn, width, height, out):
+    """:func:`sample_span`'s general case, one :func:`sample_at` per pixel; a kernel of its
+    own, called rather than inlined: inlined, its code made the fast loop 20% slower, and
+    every kernel that samples compiled the whole sampler again (30-50 s each, cold). The
+    call costs tens of ns, which trilinear pays per run of pixels."""
+    for k in range(n):
+        tr, tg, tb, ta = sample_at(texels, table, tex, planes, (c0 + k + 0.5) * sx - 1.0, yn,
+                                   width, height)
+        out[0, k], out[1, k], out[2, k], out[3, k] = tr, tg, tb, ta
+
+
+@inline_kernel
+def sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, taps, tap_w,
+                out):
+    """The texture's rgba at the centres of pixels ``c0 .. c0 + n − 1`` (n <= SPAN) of
+    the row at NDC ``yn`` into ``out[:, :n]`` ((4, SPAN) float64: channel, then sample),
+    exactly as :func:`sample_at` at xn = (c + 0.5)·``sx`` − 1 gives them; ``taps``
+    (4, SPAN) int64 and ``tap_w`` (4, SPAN) float64 are scratch, laid out tap first so
+    that consecutive samples' values are adjacent (unit-stride stores, which LLVM
+    vectorizes; with (SPAN, 4) rows the loop ran 1.5x slower).
+
+    Nearest and bilinear spans whose taps all lie inside the texture (:func:`span_inside`,
+    most spans of a magnified or mildly minified texture) run in two loops: texel offsets
+    and weights without wrap arithmetic, a loop LLVM vectorizes, then the texel reads.
+    Per sample, wrapping costs more than the rest of a bilinear sample (measured in
+    benchmarks/RESULTS.md). The indices are still clamped into the level there, so no
+    read can leave it whatever the rounding. Other spans (trilinear, or taps near or past
+    the edges) are sampled one by one.
+    """
+    filter = tex[2]
+    nearest = filter == NEAREST
+    last = c0 + n - 1
+    if filter == TRILINEAR or not span_inside(table, planes, (c0 + 0.5) * sx - 1.0,
+                                              (last + 0.5) * sx - 1.0, yn, nearest):
+        sample_each(texels, table, tex, planes, c0, n, sx, yn, width, height, out)
+        return
+    offset, w, h, stride = table[0, 0], table[0, 1], table[0, 2], table[0, 3]
+    for k in range(n):
+        u, v, inv = plane_uv(planes, (c0 + k + 0.5) * sx - 1.0, yn)
+        i, j, alpha, beta = level_coords(w, h, u, v, nearest)
+        i = min(max(i, 0), w - 2)
+        j = min(max(j, 0), h - 2)
+        o00, o10, o01, o11, w00, w10, w01, w11 = tap_set(offset, h, stride, i, i + 1, j,
+                                                         j + 1, 1.0, alpha, beta)
+        taps[0, k], taps[1, k], taps[2, k], taps[3, k] = o00, o10, o01, o11
+        tap_w[0, k], tap_w[1, k], tap_w[2, k], tap_w[3, k] = w00, w10, w01, w11
+    for k in range(n):
+        tr, tg, tb, ta = gather(texels, taps[0, k], taps[1, k], taps[2, k], taps[3, k],
+                            tap_w[0, k], tap_w[1, k], tap_w[2, k], tap_w[3, k])
+        out[0, k], out[1, k], out[2, k], out[3, k] = tr, tg, tb, ta
