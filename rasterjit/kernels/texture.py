@@ -9,8 +9,9 @@ once per texture, in NumPy), nor how shading combines the colour with lighting (
 
 ``sample`` (and ``sample_at``, which interpolates uv and the level of detail first) is the
 one sampler, an ``inline_kernel`` helper returning an (r, g, b, a) tuple of float64 for
-every filter, meant to be inlined into per-pixel shading loops; ``sample_many`` is a batch
-driver for tests and benchmarks. Its cost is kept down by (measured, see
+every filter; ``sample_span`` samples a span of pixels of one row of a triangle with the
+same results, for the shading loops (its in-range bilinear case vectorizes);
+``sample_many`` is a batch driver for tests and benchmarks. Its cost is kept down by (measured, see
 benchmarks/RESULTS.md): no per-filter branches around inlined array arguments (each such
 branch made Numba keep atomic reference-count updates of the arrays, per sample),
 unsigned texel offsets (no negative-index wraparound per read), and wrap arithmetic only
