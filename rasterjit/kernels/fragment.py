@@ -25,7 +25,7 @@ texture's colour at its pixel.
 
 from .._jit import fragment_kernel, inline_kernel
 from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
-                    phong_point)
+                    phong_point, run_end)
 from .texture import SPAN, sample_span
 
 TEXTURE_MODES = ("modulate", "replace")
@@ -126,12 +126,11 @@ def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, 
     textured = tex[0] != 0
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
+        row_ids = ids[r * width:(r + 1) * width]
         c = 0
         while c < width:
-            f = ids[r * width + c]
-            end = c + 1
-            while end < width and ids[r * width + end] == f:
-                end += 1
+            f = row_ids[c]
+            end = run_end(row_ids, c)
             if f >= 0:
                 general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs,
                                    material, lights, ambient, tex, adj, planes, lit, base,

@@ -474,6 +474,17 @@ def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, c
 
 
 @inline_kernel
+def run_end(row_ids, c):
+    """The end (exclusive) of the run of pixels from column ``c`` of a row of the id buffer
+    that hold the same id as ``c``: the unit the run-based shading kernels set up once."""
+    f = row_ids[c]
+    end = c + 1
+    while end < row_ids.shape[0] and row_ids[end] == f:
+        end += 1
+    return end
+
+
+@inline_kernel
 def lambert_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, kr, kg, kb):
     """One directional light over the run of columns ``c0..c1-1`` of one face: the
     interpolated normal (``planes``: ``face_planes3`` of the normals) renormalized (its sign
@@ -534,9 +545,7 @@ def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normal
         c = 0
         while c < width:
             f = row_ids[c]
-            end = c + 1
-            while end < width and row_ids[end] == f:
-                end += 1
+            end = run_end(row_ids, c)
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
                 planes3 = face_planes3(face_adjugate(clip, i0, i1, i2), normals, i0, i1, i2)
@@ -629,9 +638,7 @@ def shade_rows_blinn(row_min, row_max, ids, width, height, faces, clip, normals,
         c = 0
         while c < width:
             f = row_ids[c]
-            end = c + 1
-            while end < width and row_ids[end] == f:
-                end += 1
+            end = run_end(row_ids, c)
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
                 weights = face_adjugate(clip, i0, i1, i2)
@@ -664,9 +671,7 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
         c = 0
         while c < width:
             f = row_ids[c]
-            end = c + 1
-            while end < width and row_ids[end] == f:
-                end += 1
+            end = run_end(row_ids, c)
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
                 weights = face_adjugate(clip, i0, i1, i2)
@@ -710,9 +715,7 @@ def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye
         c = 0
         while c < width:
             f = row_ids[c]
-            end = c + 1
-            while end < width and row_ids[end] == f:
-                end += 1
+            end = run_end(row_ids, c)
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
                 weights = face_adjugate(clip, i0, i1, i2)
