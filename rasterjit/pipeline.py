@@ -485,13 +485,10 @@ class _DrawState:
         elif variant == UNLIT_COLORS:
             parallel.shade_stage_unlit_colors(ids, width, height, faces, clip, self.colors,
                                               color)
-        elif variant == LAMBERT:
-            parallel.shade_stage_lambert(ids, width, height, faces, clip, normals,
-                                         self.dir_lights, self.rgba, color)
-        elif variant == BLINN:
-            parallel.shade_stage_blinn(ids, width, height, faces, clip, normals, self.eye,
-                                       self.dir_lights, self.rgba, self.material[10],
-                                       self.whole_shininess, color)
+        elif variant in (LAMBERT, BLINN):
+            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, self.eye,
+                                             self.dir_lights, self.rgba, variant == BLINN,
+                                             self.material[10], self.whole_shininess, color)
         elif variant == PHONG_RUNS:
             parallel.shade_stage_phong_runs(ids, width, height, faces, clip, self.eye, normals,
                                             self.material, self.lights, self.light_model,
@@ -528,6 +525,7 @@ class _DrawState:
         pixel), with the Lambert light table (L, 6) and constant rgba (4,) it uses."""
         mat = self.material
         dir_lights = np.zeros((0, 6))
+        self.whole_shininess = -1
         rgba = np.zeros(4)
         has_colors = self.mesh.colors is not None
         textured = self.tex[0] != 0

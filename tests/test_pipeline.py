@@ -479,19 +479,83 @@ def test_blinn_variant_matches_the_general_phong_kernel(shininess, monkeypatch):
                       colors=np.tile(diffuse, (sphere.n_vertices, 1)))
     from rasterjit.kernels import parallel
     calls = []
-    blinn = parallel.shade_stage_blinn
-    monkeypatch.setattr(parallel, "shade_stage_blinn", lambda *args: calls.append(1) or blinn(*args))
+    directional = parallel.shade_stage_directional
+    monkeypatch.setattr(parallel, "shade_stage_directional",
+                        lambda *args: calls.append(args[9]) or directional(*args))
     images = []
     for mesh in (sphere, colored):
         pipe.clear()
         pipe.draw(mesh, material=material, shading="phong")
         images.append(pipe.color.copy())
-    assert calls == [1]
+    assert calls == [True]                     # the directional kernel, with specular
     lit = pipe.depth < 1
     assert lit.mean() > 0.4
     if 0 < shininess < 100:                     # a highlight brighter than the diffuse part
         assert images[0][..., 0].max() > 0.95 and images[0][lit][:, 0].min() < 0.5
     assert np.abs(images[0] - images[1]).max() < 1e-5
+
+
+@pytest.mark.parametrize("specular", [False, True])
+def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, monkeypatch):
+    # the directional kernel sets up a run of one face's pixels once (planes copied from
+    # the previous row's runs when the face was there), lights long runs on their own and
+    # gathers the pixels of short ones: every pixel against the lighting formula evaluated
+    # directly, with perspective-correct weights solved from the clip-space vertices
+    from rasterjit.kernels import parallel
+    from rasterjit.kernels.shade import LONG_RUN
+    width, height = 160, 120
+    pipe = rj.Pipeline(width, height)
+    pipe.view = rj.look_at((0.4, 0.3, 3), (0, 0, 0), (0, 1, 0))
+    pipe.projection = rj.perspective(40, width / height, 0.5, 10)
+    pipe.lights = [rj.AmbientLight(0.1), rj.DirectionalLight((-1, -1, -1), (1, 0.9, 0.8)),
+                   rj.DirectionalLight((1, 0.2, -1), (0.2, 0.3, 0.4), space="camera")]
+    big = rj.shapes.sphere_with_triangles(200, radius=0.8)        # runs of many pixels
+    small = rj.shapes.sphere_with_triangles(20000, radius=0.6)    # runs of a pixel or two
+    shift = np.array([0.75, 0.0, 0.0])
+    mesh = rj.Mesh(np.r_[big.vertices - shift, small.vertices + shift],
+                   np.r_[big.faces, small.faces + big.n_vertices],
+                   normals=np.r_[big.normals, small.normals])
+    material = rj.Material(diffuse=(0.8, 0.5, 0.3), ambient=0.4, emission=(0.05, 0, 0),
+                           specular=0.6 if specular else 0.0, shininess=13.7)
+    calls = []
+    directional = parallel.shade_stage_directional
+    monkeypatch.setattr(parallel, "shade_stage_directional",
+                        lambda *args: calls.append(args) or directional(*args))
+    pipe.draw(mesh, material=material, shading="phong")
+    assert len(calls) == 1 and calls[0][9] == specular
+    ids, _, _, faces, clip, normals, eye, dir_lights, rgba, _, shininess, _, _ = calls[0]
+    ids = ids.reshape(height, width)
+    # both kinds of run, and faces that carry over from one row to the next
+    starts = np.diff(ids, axis=1, prepend=-2) != 0
+    lengths = np.diff(np.r_[np.flatnonzero(starts.ravel()), ids.size])
+    covered = ids.ravel()[starts.ravel()] >= 0
+    assert (lengths[covered] >= LONG_RUN).sum() > 20 and (lengths[covered] < 3).sum() > 500
+    assert ((ids[1:] == ids[:-1]) & (ids[1:] >= 0)).sum() > 1000
+    rows, cols = np.nonzero(ids >= 0)
+    f = ids[rows, cols]
+    xn = (cols + 0.5) * 2.0 / width - 1.0
+    yn = 1.0 - 2.0 * (rows + 0.5) / height
+    corners = faces[f]                                           # (P, 3)
+    m = clip[corners][:, :, [0, 1, 3]].transpose(0, 2, 1)        # columns (x, y, w)
+    b = np.linalg.solve(m, np.stack([xn, yn, np.ones_like(xn)], axis=1)[:, :, None])[:, :, 0]
+    b /= b.sum(axis=1, keepdims=True)
+    n = np.einsum("pv,pvc->pc", b, normals[corners])
+    n /= np.linalg.norm(n, axis=1, keepdims=True)
+    expected = np.tile(rgba[:3], (len(f), 1))
+    for light in dir_lights:
+        ndotl = n @ light[0:3]
+        expected += np.maximum(ndotl, 0.0)[:, None] * light[3:6]
+    if specular:
+        p = np.einsum("pv,pvc->pc", b, eye[corners])
+        for light in dir_lights:
+            h = light[0:3] - p / np.linalg.norm(p, axis=1, keepdims=True)
+            h /= np.linalg.norm(h, axis=1, keepdims=True)
+            power = np.maximum(np.einsum("pc,pc->p", n, h), 0.0) ** shininess
+            expected += np.where(n @ light[0:3] > 0, power, 0.0)[:, None] * light[6:9]
+    got = pipe.color[rows, cols]
+    assert np.abs(got[:, :3] - expected).max() < 1e-5
+    assert np.all(got[:, 3] == np.float32(rgba[3]))
+    assert expected.std(axis=0).min() > 0.05                     # not a flat image
 
 
 def test_lambert_and_constant_variants_match_the_general_shading_kernels():

@@ -31,8 +31,8 @@ from .bin import BAND_ROWS, bin_offsets, fill_bins
 from .clip import MAX_POLY
 from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
 from .setup import setup_clipped, setup_faces
-from .shade import (shade_rows_blinn, shade_rows_constant, shade_rows_flat, shade_rows_gouraud,
-                    shade_rows_lambert, shade_rows_phong, shade_rows_phong_runs,
+from .shade import (ATTR_ROWS, N_PLANES, shade_rows_constant, shade_rows_directional,
+                    shade_rows_flat, shade_rows_gouraud, shade_rows_phong, shade_rows_phong_runs,
                     shade_rows_unlit_colors, vertex_lighting)
 from .vertex import transform_eye, transform_normals, transform_positions
 
@@ -263,26 +263,21 @@ def shade_stage_unlit_colors(ids, width, height, faces, clip, colors, color):
 
 
 @parallel_kernel
-def shade_stage_lambert(ids, width, height, faces, clip, normals, dir_lights, rgba_const,
-                        color):
-    """Phong reduced to Lambert: ``shade_rows_lambert`` band by band."""
-    for band in prange((height + BAND_ROWS - 1) // BAND_ROWS):
-        row_min = band * BAND_ROWS
-        shade_rows_lambert(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
-                           height, faces, clip, normals, dir_lights, rgba_const, color)
-
-
-@parallel_kernel
-def shade_stage_blinn(ids, width, height, faces, clip, normals, eye, dir_lights, rgba_const,
-                      shininess, whole, color):
-    """Lambert with a Blinn-Phong specular: ``shade_rows_blinn`` band by band."""
+def shade_stage_directional(ids, width, height, faces, clip, normals, eye, dir_lights,
+                            rgba_const, specular, shininess, whole, color):
+    """Phong with only directional lights (Lambert, and Blinn-Phong when ``specular``):
+    ``shade_rows_directional`` band by band, each with its scratch."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
-    spec = np.empty((n_bands, width))
+    runs = np.empty((n_bands, 2, 4, width), np.int64)
+    planes = np.empty((n_bands, 2, width, N_PLANES))
+    attr = np.empty((n_bands, ATTR_ROWS, width))
+    lit = np.empty((n_bands, 3, width), color.dtype)
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
-        shade_rows_blinn(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width, height,
-                         faces, clip, normals, eye, dir_lights, rgba_const, shininess, whole,
-                         color, spec[band])
+        shade_rows_directional(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+                               height, faces, clip, normals, eye, dir_lights, rgba_const,
+                               specular, shininess, whole, color, runs[band], planes[band],
+                               attr[band], lit[band])
 
 
 @parallel_kernel

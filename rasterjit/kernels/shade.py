@@ -485,11 +485,22 @@ def run_end(row_ids, c):
 
 
 @inline_kernel
+def normal_scale(nx, ny, nz, total):
+    """The factor that makes an interpolated normal ``(nx, ny, nz)`` (the numerators of its
+    perspective-correct ratio, whose denominator is the weight sum ``total``) unit length
+    and turns it the right way (dividing by a negative weight sum flips it); 0 for a zero
+    normal. Selects, no branches, so a loop of it vectorizes the square root and division."""
+    length2 = nx * nx + ny * ny + nz * nz
+    scale = 1.0 / math.sqrt(length2 if length2 > 0.0 else 1.0)
+    scale = scale if length2 > 0.0 else 0.0
+    return -scale if total < 0.0 else scale
+
+
+@inline_kernel
 def lambert_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, kr, kg, kb):
     """One directional light over the run of columns ``c0..c1-1`` of one face: the
-    interpolated normal (``planes``: ``face_planes3`` of the normals) renormalized (its sign
-    from the weight sum), and ``max(n·l, 0)·K`` added to the colour there. Straight-line
-    code (selects, no branches), so LLVM vectorizes the square root and the division."""
+    interpolated normal (``planes``: ``face_planes3`` of the normals) renormalized
+    (``normal_scale``), and ``max(n·l, 0)·K`` added to the colour there (vectorized)."""
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
     az, bz = planes[6], planes[7] * yn + planes[8]
@@ -500,12 +511,7 @@ def lambert_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, kr, kg, kb):
         nx = ax * xn + bx
         ny = ay * xn + by
         nz = az * xn + bz
-        total = at * xn + bt
-        length2 = nx * nx + ny * ny + nz * nz
-        scale = 1.0 / math.sqrt(length2 if length2 > 0.0 else 1.0)
-        scale = scale if length2 > 0.0 else 0.0
-        scale = -scale if total < 0.0 else scale    # dividing by the weight sum flips n
-        ndotl = (nx * lx + ny * ly + nz * lz) * scale
+        ndotl = (nx * lx + ny * ly + nz * lz) * normal_scale(nx, ny, nz, at * xn + bt)
         ndotl = ndotl if ndotl > 0.0 else 0.0
         run[4 * i] += ndotl * kr
         run[4 * i + 1] += ndotl * kg
@@ -526,33 +532,6 @@ def lambert_span(row_color, c0, c1, sx, yn, planes3, dir_lights, rgba):
                     dir_lights[i, 2], dir_lights[i, 3], dir_lights[i, 4], dir_lights[i, 5])
 
 
-@fragment_kernel
-def shade_rows_lambert(row_min, row_max, ids, width, height, faces, clip, normals, dir_lights,
-                       rgba, color):
-    """Phong shading reduced to Lambert (OpenGL 2.1 §2.14.1 with a black specular, only
-    directional lights, material colours): ``rgba[:3] + Σ max(n·l, 0)·K`` with the
-    interpolated normal renormalized; rows ``row_min..row_max``. ``dir_lights`` (L, 6):
-    unit direction towards the light, then K = diffuse·light colour; ``rgba`` (4,): the
-    emission + ambient term and the alpha. Works run by run (pixels of one face in a row),
-    each light a vectorized loop. (Its own loop rather than the textured kernel's with the
-    texture switched off: inlined, the unused sampling code made this kernel's cold compile
-    many times longer.)"""
-    sx = 2.0 / width
-    for r in range(row_min, row_max + 1):
-        yn = 1.0 - 2.0 * (r + 0.5) / height
-        row_ids = ids[r * width:(r + 1) * width]
-        row_color = color[4 * r * width:4 * (r + 1) * width]
-        c = 0
-        while c < width:
-            f = row_ids[c]
-            end = run_end(row_ids, c)
-            if f >= 0:
-                i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-                planes3 = face_planes3(face_adjugate(clip, i0, i1, i2), normals, i0, i1, i2)
-                lambert_span(row_color, c, end, sx, yn, planes3, dir_lights, rgba)
-            c = end
-
-
 @inline_kernel
 def whole_power(x, e):
     """``x ** e`` for a whole exponent 0 <= e < 256 by squaring, as selects (no branches,
@@ -566,47 +545,32 @@ def whole_power(x, e):
 
 
 @inline_kernel
-def blinn_run(row_color, c0, c1, sx, yn, n3, e3, lx, ly, lz, sr, sg, sb, shininess, whole,
-              spec):
-    """Blinn-Phong specular of one directional light over the run ``c0..c1-1`` of one face,
-    added to the colour there: ``max(n·h, 0)^s·Ks·I`` where n·l > 0 (OpenGL 2.1 §2.14.1),
-    h = l + v normalized, v = −p/|p| towards the eye at the origin. ``n3`` and ``e3`` are
-    the ``face_planes3`` of the normals and of the eye-space positions (the same weight-sum
-    plane); ``spec`` (>= run length) is scratch. First a straight-line loop (selects only,
-    vectorized by LLVM) of the normalized half-vector cosine, then the power: by squaring
-    for a whole shininess ``whole`` >= 0 (vectorized), else one ``pow`` a pixel."""
-    ax, bx = n3[0], n3[1] * yn + n3[2]
-    ay, by = n3[3], n3[4] * yn + n3[5]
-    az, bz = n3[6], n3[7] * yn + n3[8]
-    at, bt = n3[9], n3[10] * yn + n3[11]
-    pxa, pxb = e3[0], e3[1] * yn + e3[2]
-    pya, pyb = e3[3], e3[4] * yn + e3[5]
-    pza, pzb = e3[6], e3[7] * yn + e3[8]
-    n = c1 - c0
-    for i in range(n):
-        xn = (c0 + i + 0.5) * sx - 1.0
-        total = at * xn + bt
-        inv = 1.0 / total if total != 0.0 else 1.0
-        nx = (ax * xn + bx) * inv
-        ny = (ay * xn + by) * inv
-        nz = (az * xn + bz) * inv
-        px = (pxa * xn + pxb) * inv
-        py = (pya * xn + pyb) * inv
-        pz = (pza * xn + pzb) * inv
-        length2 = nx * nx + ny * ny + nz * nz
-        nscale = 1.0 / math.sqrt(length2 if length2 > 0.0 else 1.0)
-        plen2 = px * px + py * py + pz * pz
-        pscale = -1.0 / math.sqrt(plen2 if plen2 > 0.0 else 1.0)
-        vx = px * pscale if plen2 > 0.0 else 0.0
-        vy = py * pscale if plen2 > 0.0 else 0.0
-        vz = pz * pscale if plen2 > 0.0 else 1.0
-        hx, hy, hz = lx + vx, ly + vy, lz + vz
-        hlen2 = hx * hx + hy * hy + hz * hz
-        hscale = 1.0 / math.sqrt(hlen2 if hlen2 > 0.0 else 1.0)
-        ndoth = (nx * hx + ny * hy + nz * hz) * (nscale * hscale)
-        ndoth = ndoth if ndoth > 0.0 else 0.0
-        lit = (nx * lx + ny * ly + nz * lz) > 0.0 and hlen2 > 0.0 and length2 > 0.0
-        spec[i] = ndoth if lit else -1.0
+def blinn_cosine(nx, ny, nz, px, py, pz, lx, ly, lz):
+    """``max(n·h, 0)`` of Blinn-Phong (OpenGL 2.1 §2.14.1) at a point with normal ``n`` (any
+    length), eye-space position ``p`` and unit direction ``l`` towards a directional light:
+    h = l + v normalized, v = −p/|p| towards the eye at the origin. −1 where there is no
+    specular: the light behind the surface (n·l <= 0), or n or h zero. Selects only."""
+    length2 = nx * nx + ny * ny + nz * nz
+    nscale = 1.0 / math.sqrt(length2 if length2 > 0.0 else 1.0)
+    plen2 = px * px + py * py + pz * pz
+    pscale = -1.0 / math.sqrt(plen2 if plen2 > 0.0 else 1.0)
+    vx = px * pscale if plen2 > 0.0 else 0.0
+    vy = py * pscale if plen2 > 0.0 else 0.0
+    vz = pz * pscale if plen2 > 0.0 else 1.0
+    hx, hy, hz = lx + vx, ly + vy, lz + vz
+    hlen2 = hx * hx + hy * hy + hz * hz
+    hscale = 1.0 / math.sqrt(hlen2 if hlen2 > 0.0 else 1.0)
+    ndoth = (nx * hx + ny * hy + nz * hz) * (nscale * hscale)
+    ndoth = ndoth if ndoth > 0.0 else 0.0
+    facing = (nx * lx + ny * ly + nz * lz) > 0.0 and hlen2 > 0.0 and length2 > 0.0
+    return ndoth if facing else -1.0
+
+
+@inline_kernel
+def specular_power(spec, n, shininess, whole):
+    """``spec[i]^s`` in place for ``n`` Blinn-Phong cosines (``blinn_cosine``; −1, no
+    specular, becomes 0): by squaring for a whole shininess ``whole`` >= 0 (vectorized),
+    else one ``pow`` a pixel."""
     if whole >= 0:
         for i in range(n):
             x = spec[i]
@@ -615,6 +579,31 @@ def blinn_run(row_color, c0, c1, sx, yn, n3, e3, lx, ly, lz, sr, sg, sb, shinine
         for i in range(n):
             x = spec[i]
             spec[i] = x ** shininess if x >= 0.0 else 0.0
+
+
+@inline_kernel
+def blinn_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, sr, sg, sb, shininess, whole,
+              spec):
+    """Blinn-Phong specular of one directional light over the run ``c0..c1-1`` of one face
+    (``planes``, ``run_planes``: the normals' then the positions'), added to the colour
+    there: the cosines in a straight-line loop (vectorized), then their power
+    (``specular_power``) times Ks·I; ``spec`` (>= run length) is scratch."""
+    ax, bx = planes[0], planes[1] * yn + planes[2]
+    ay, by = planes[3], planes[4] * yn + planes[5]
+    az, bz = planes[6], planes[7] * yn + planes[8]
+    at, bt = planes[9], planes[10] * yn + planes[11]
+    pxa, pxb = planes[12], planes[13] * yn + planes[14]
+    pya, pyb = planes[15], planes[16] * yn + planes[17]
+    pza, pzb = planes[18], planes[19] * yn + planes[20]
+    n = c1 - c0
+    for i in range(n):
+        xn = (c0 + i + 0.5) * sx - 1.0
+        total = at * xn + bt
+        inv = 1.0 / total if total != 0.0 else 1.0
+        spec[i] = blinn_cosine((ax * xn + bx) * inv, (ay * xn + by) * inv, (az * xn + bz) * inv,
+                               (pxa * xn + pxb) * inv, (pya * xn + pyb) * inv,
+                               (pza * xn + pzb) * inv, lx, ly, lz)
+    specular_power(spec, n, shininess, whole)
     run = row_color[4 * c0:4 * c1]
     for i in range(n):
         run[4 * i] += spec[i] * sr
@@ -622,34 +611,181 @@ def blinn_run(row_color, c0, c1, sx, yn, n3, e3, lx, ly, lz, sr, sg, sb, shinine
         run[4 * i + 2] += spec[i] * sb
 
 
+RUN_WINDOW = 3      # how many of the previous row's runs, from a run's column on, it
+                    # searches for its face (a wider window finds almost nothing more)
+LONG_RUN = 8        # runs at least this long are lit on their own, vectorized along the run
+N_PLANES = 21       # per run: face_planes3 of the normals (12), of the eye positions (9)
+ATTR_ROWS = 9       # per gathered pixel: normal, weight sum, position, normal scale, specular
+
+
+@inline_kernel
+def run_planes(faces, clip, normals, eye, with_eye, f, out):
+    """The attribute planes of face ``f`` into ``out`` (N_PLANES,): ``face_planes3`` of the
+    normals [0:12] and, ``with_eye``, of the eye-space positions [12:21] (their weight-sum
+    plane is the normals')."""
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    weights = face_adjugate(clip, i0, i1, i2)
+    n3 = face_planes3(weights, normals, i0, i1, i2)
+    for m in range(12):
+        out[m] = n3[m]
+    if with_eye:
+        e3 = face_planes3(weights, eye, i0, i1, i2)
+        for m in range(9):
+            out[12 + m] = e3[m]
+
+
+@inline_kernel
+def cached_planes(faces, clip, normals, eye, with_eye, f, c, prev_runs, n_prev, k,
+                  prev_planes, out):
+    """``run_planes`` of face ``f`` for its run from column ``c`` into ``out``. A face spans
+    a few rows, so it is first looked for among the previous row's runs (``prev_runs``:
+    face and end column of ``n_prev`` runs, ``prev_planes`` theirs): the next RUN_WINDOW
+    of them that end after ``c``, from run ``k`` on. Found, its planes are copied: the
+    same numbers (bit-identical) without the 18 vertex loads. Returns where the next run's
+    search starts."""
+    while k < n_prev and prev_runs[1, k] <= c:
+        k += 1
+    stop = min(k + RUN_WINDOW, n_prev)
+    j = k
+    while j < stop and prev_runs[0, j] != f:
+        j += 1
+    if j < stop:
+        for m in range(N_PLANES):
+            out[m] = prev_planes[j, m]
+    else:
+        run_planes(faces, clip, normals, eye, with_eye, f, out)
+    return k
+
+
+@inline_kernel
+def gather_run(planes, c0, c1, sx, yn, with_eye, attr, at):
+    """A short run's pixels, columns ``c0..c1-1``, into the gathered slots ``at..``: the
+    numerators of the perspective-correct normal ``attr[0:3]``, the weight sum ``attr[3]``
+    and, ``with_eye``, the position ``attr[4:7]`` (``planes``, ``run_planes``)."""
+    bx, by = planes[1] * yn + planes[2], planes[4] * yn + planes[5]
+    bz, bt = planes[7] * yn + planes[8], planes[10] * yn + planes[11]
+    for q in range(c1 - c0):
+        xn = (c0 + q + 0.5) * sx - 1.0
+        attr[0, at + q] = planes[0] * xn + bx
+        attr[1, at + q] = planes[3] * xn + by
+        attr[2, at + q] = planes[6] * xn + bz
+        attr[3, at + q] = planes[9] * xn + bt
+    if with_eye:
+        ex, ey, ez = planes[13] * yn + planes[14], planes[16] * yn + planes[17], planes[19] * yn + planes[20]
+        for q in range(c1 - c0):
+            xn = (c0 + q + 0.5) * sx - 1.0
+            attr[4, at + q] = planes[12] * xn + ex
+            attr[5, at + q] = planes[15] * xn + ey
+            attr[6, at + q] = planes[18] * xn + ez
+
+
+@inline_kernel
+def light_gathered(attr, n, dir_lights, rgba, specular, shininess, whole, lit):
+    """The ``n`` gathered pixels of a row lit at once (every loop vectorized, whatever the
+    runs they came from): ``rgba`` + each light's Lambert term, then, ``specular``, each
+    light's Blinn-Phong term, into ``lit`` (3, >= n) (red, green, blue rows: unit-stride
+    loops vectorize, interleaved ones did not). The same operations in the same order
+    as ``lambert_span`` and ``blinn_run`` (bit-identical)."""
+    nx, ny, nz, total = attr[0, :n], attr[1, :n], attr[2, :n], attr[3, :n]
+    scale, spec = attr[7, :n], attr[8, :n]
+    red, green, blue = lit[0, :n], lit[1, :n], lit[2, :n]
+    for i in range(n):
+        scale[i] = normal_scale(nx[i], ny[i], nz[i], total[i])
+    red[:] = rgba[0]
+    green[:] = rgba[1]
+    blue[:] = rgba[2]
+    for k in range(dir_lights.shape[0]):
+        lx, ly, lz = dir_lights[k, 0], dir_lights[k, 1], dir_lights[k, 2]
+        kr, kg, kb = dir_lights[k, 3], dir_lights[k, 4], dir_lights[k, 5]
+        for i in range(n):
+            ndotl = (nx[i] * lx + ny[i] * ly + nz[i] * lz) * scale[i]
+            ndotl = ndotl if ndotl > 0.0 else 0.0
+            red[i] += ndotl * kr
+            green[i] += ndotl * kg
+            blue[i] += ndotl * kb
+    if specular:
+        px, py, pz = attr[4, :n], attr[5, :n], attr[6, :n]
+        for k in range(dir_lights.shape[0]):
+            lx, ly, lz = dir_lights[k, 0], dir_lights[k, 1], dir_lights[k, 2]
+            for i in range(n):
+                inv = 1.0 / total[i] if total[i] != 0.0 else 1.0
+                spec[i] = blinn_cosine(nx[i] * inv, ny[i] * inv, nz[i] * inv, px[i] * inv,
+                                       py[i] * inv, pz[i] * inv, lx, ly, lz)
+            specular_power(spec, n, shininess, whole)
+            sr, sg, sb = dir_lights[k, 6], dir_lights[k, 7], dir_lights[k, 8]
+            for i in range(n):
+                red[i] += spec[i] * sr
+                green[i] += spec[i] * sg
+                blue[i] += spec[i] * sb
+
+
 @fragment_kernel
-def shade_rows_blinn(row_min, row_max, ids, width, height, faces, clip, normals, eye,
-                     dir_lights, rgba, shininess, whole, color, spec):
-    """``shade_rows_lambert`` with a Blinn-Phong specular (OpenGL's): one-sided Phong with
-    only directional lights, no vertex colours, no texture. ``dir_lights`` (L, 9): unit
-    direction towards the light, Kd·I, then Ks·I; ``shininess`` the exponent, ``whole`` it
-    as an integer when it is one (else −1); ``spec`` (width,) scratch. Per run of one face,
-    ``lambert_span``, then each light's ``blinn_run``."""
+def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, normals, eye,
+                           dir_lights, rgba, specular, shininess, whole, color, runs, planes,
+                           attr, lit):
+    """One-sided Phong shading with only directional lights and material colours (OpenGL
+    2.1 §2.14.1), rows ``row_min..row_max``: ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the
+    interpolated normal renormalized, plus, ``specular``, each light's Blinn-Phong term.
+    ``dir_lights`` (L, 6) or, ``specular``, (L, 9): unit direction towards the light,
+    Kd·I, Ks·I; ``rgba`` (4,) the emission + ambient term and the alpha; ``shininess`` the
+    exponent, ``whole`` it as an integer when it is one below 256 (else −1).
+
+    Each run of one face's pixels in a row gets its planes (``cached_planes``). A long run
+    is lit on its own (``lambert_span``, ``blinn_run``: vectorized along the run). The
+    runs of small triangles are a pixel or two, too short for a vectorized loop, so their
+    pixels are gathered (``gather_run``), lit together (``light_gathered``) and copied
+    back. Scratch: ``runs`` (2, 4, width) and ``planes`` (2, width, N_PLANES), the run
+    lists of this row and the previous one (face, end, start, gathered slot or −1);
+    ``attr`` (ATTR_ROWS, width); ``lit`` (3, width) of the colour's dtype (so each sum
+    rounds as it does in the colour buffer)."""
     sx = 2.0 / width
+    n_prev = 0
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
+        cur = (r - row_min) & 1
+        this = runs[cur]
+        n_runs = 0
+        gathered = 0
+        k = 0
         c = 0
         while c < width:
             f = row_ids[c]
             end = run_end(row_ids, c)
             if f >= 0:
-                i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-                weights = face_adjugate(clip, i0, i1, i2)
-                n3 = face_planes3(weights, normals, i0, i1, i2)
-                e3 = face_planes3(weights, eye, i0, i1, i2)
-                lambert_span(row_color, c, end, sx, yn, n3, dir_lights, rgba)
-                for k in range(dir_lights.shape[0]):
-                    blinn_run(row_color, c, end, sx, yn, n3, e3, dir_lights[k, 0],
-                              dir_lights[k, 1], dir_lights[k, 2], dir_lights[k, 6],
-                              dir_lights[k, 7], dir_lights[k, 8], shininess, whole, spec)
+                p = planes[cur, n_runs]
+                k = cached_planes(faces, clip, normals, eye, specular, f, c, runs[1 - cur],
+                                  n_prev, k, planes[1 - cur], p)
+                this[0, n_runs] = f
+                this[1, n_runs] = end
+                this[2, n_runs] = c
+                if end - c >= LONG_RUN:
+                    this[3, n_runs] = -1
+                    lambert_span(row_color, c, end, sx, yn, p, dir_lights, rgba)
+                    for i in range(dir_lights.shape[0] if specular else 0):
+                        blinn_run(row_color, c, end, sx, yn, p, dir_lights[i, 0],
+                                  dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6],
+                                  dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
+                                  attr[8])
+                else:
+                    this[3, n_runs] = gathered
+                    gather_run(p, c, end, sx, yn, specular, attr, gathered)
+                    gathered += end - c
+                n_runs += 1
             c = end
+        n_prev = n_runs
+        if gathered == 0:
+            continue
+        light_gathered(attr, gathered, dir_lights, rgba, specular, shininess, whole, lit)
+        for j in range(n_runs):
+            at = this[3, j]
+            for q in range(this[2, j], this[1, j] if at >= 0 else 0):
+                row_color[4 * q] = lit[0, at]
+                row_color[4 * q + 1] = lit[1, at]
+                row_color[4 * q + 2] = lit[2, at]
+                row_color[4 * q + 3] = rgba[3]
+                at += 1
 
 
 @fragment_kernel
