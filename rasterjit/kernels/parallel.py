@@ -268,16 +268,17 @@ def shade_stage_directional(ids, width, height, faces, clip, normals, eye, dir_l
     """Phong with only directional lights (Lambert, and Blinn-Phong when ``specular``):
     ``shade_rows_directional`` band by band, each with its scratch."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
-    runs = np.empty((n_bands, 2, 4, width), np.int64)
+    runs = np.empty((n_bands, 2, 2, width), np.int64)
     planes = np.empty((n_bands, 2, width, N_PLANES))
     attr = np.empty((n_bands, ATTR_ROWS, width))
     lit = np.empty((n_bands, 3, width), color.dtype)
+    columns = np.empty((n_bands, width), np.int64)
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_directional(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                                height, faces, clip, normals, eye, dir_lights, rgba_const,
                                specular, shininess, whole, color, runs[band], planes[band],
-                               attr[band], lit[band])
+                               attr[band], lit[band], columns[band])
 
 
 @parallel_kernel

@@ -545,24 +545,28 @@ def whole_power(x, e):
 
 
 @inline_kernel
-def blinn_cosine(nx, ny, nz, px, py, pz, lx, ly, lz):
-    """``max(n·h, 0)`` of Blinn-Phong (OpenGL 2.1 §2.14.1) at a point with normal ``n`` (any
-    length), eye-space position ``p`` and unit direction ``l`` towards a directional light:
-    h = l + v normalized, v = −p/|p| towards the eye at the origin. −1 where there is no
-    specular: the light behind the surface (n·l <= 0), or n or h zero. Selects only."""
-    length2 = nx * nx + ny * ny + nz * nz
-    nscale = 1.0 / math.sqrt(length2 if length2 > 0.0 else 1.0)
+def view_vector(px, py, pz, total):
+    """The unit vector v = −p/|p| from eye-space point p towards the eye at the origin, p
+    given by the numerators ``(px, py, pz)`` of its perspective-correct ratio over the
+    weight sum ``total`` (only the sign of which matters); (0, 0, 1) at the eye."""
     plen2 = px * px + py * py + pz * pz
-    pscale = -1.0 / math.sqrt(plen2 if plen2 > 0.0 else 1.0)
-    vx = px * pscale if plen2 > 0.0 else 0.0
-    vy = py * pscale if plen2 > 0.0 else 0.0
-    vz = pz * pscale if plen2 > 0.0 else 1.0
+    vscale = 1.0 / math.sqrt(plen2 if plen2 > 0.0 else 1.0)
+    vscale = vscale if total < 0.0 else -vscale
+    return (px * vscale if plen2 > 0.0 else 0.0, py * vscale if plen2 > 0.0 else 0.0,
+            pz * vscale if plen2 > 0.0 else 1.0)
+
+
+@inline_kernel
+def blinn_cosine(nx, ny, nz, vx, vy, vz, lx, ly, lz):
+    """``max(n·h, 0)`` of Blinn-Phong (OpenGL 2.1 §2.14.1) at a point with unit normal ``n``
+    (or zero), unit view vector ``v`` and unit direction ``l`` towards a directional
+    light: h = l + v normalized. −1 where there is no specular: the light behind the
+    surface (n·l <= 0), or h zero. Selects only, so a loop of it vectorizes."""
     hx, hy, hz = lx + vx, ly + vy, lz + vz
     hlen2 = hx * hx + hy * hy + hz * hz
-    hscale = 1.0 / math.sqrt(hlen2 if hlen2 > 0.0 else 1.0)
-    ndoth = (nx * hx + ny * hy + nz * hz) * (nscale * hscale)
+    ndoth = (nx * hx + ny * hy + nz * hz) / math.sqrt(hlen2 if hlen2 > 0.0 else 1.0)
     ndoth = ndoth if ndoth > 0.0 else 0.0
-    facing = (nx * lx + ny * ly + nz * lz) > 0.0 and hlen2 > 0.0 and length2 > 0.0
+    facing = (nx * lx + ny * ly + nz * lz) > 0.0 and hlen2 > 0.0
     return ndoth if facing else -1.0
 
 
@@ -598,11 +602,10 @@ def blinn_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, sr, sg, sb, shinine
     n = c1 - c0
     for i in range(n):
         xn = (c0 + i + 0.5) * sx - 1.0
-        total = at * xn + bt
-        inv = 1.0 / total if total != 0.0 else 1.0
-        spec[i] = blinn_cosine((ax * xn + bx) * inv, (ay * xn + by) * inv, (az * xn + bz) * inv,
-                               (pxa * xn + pxb) * inv, (pya * xn + pyb) * inv,
-                               (pza * xn + pzb) * inv, lx, ly, lz)
+        nx, ny, nz, total = ax * xn + bx, ay * xn + by, az * xn + bz, at * xn + bt
+        scale = normal_scale(nx, ny, nz, total)
+        vx, vy, vz = view_vector(pxa * xn + pxb, pya * xn + pyb, pza * xn + pzb, total)
+        spec[i] = blinn_cosine(nx * scale, ny * scale, nz * scale, vx, vy, vz, lx, ly, lz)
     specular_power(spec, n, shininess, whole)
     run = row_color[4 * c0:4 * c1]
     for i in range(n):
@@ -650,7 +653,7 @@ def cached_planes(faces, clip, normals, eye, with_eye, f, c, prev_runs, n_prev, 
     while j < stop and prev_runs[0, j] != f:
         j += 1
     if j < stop:
-        for m in range(N_PLANES):
+        for m in range(N_PLANES if with_eye else 12):
             out[m] = prev_planes[j, m]
     else:
         run_planes(faces, clip, normals, eye, with_eye, f, out)
@@ -658,14 +661,16 @@ def cached_planes(faces, clip, normals, eye, with_eye, f, c, prev_runs, n_prev, 
 
 
 @inline_kernel
-def gather_run(planes, c0, c1, sx, yn, with_eye, attr, at):
-    """A short run's pixels, columns ``c0..c1-1``, into the gathered slots ``at..``: the
-    numerators of the perspective-correct normal ``attr[0:3]``, the weight sum ``attr[3]``
-    and, ``with_eye``, the position ``attr[4:7]`` (``planes``, ``run_planes``)."""
+def gather_run(planes, c0, c1, sx, yn, with_eye, attr, columns, at):
+    """A short run's pixels, columns ``c0..c1-1``, into the gathered slots ``at..``: their
+    column ``columns``, the numerators of the perspective-correct normal ``attr[0:3]``,
+    the weight sum ``attr[3]`` and, ``with_eye``, the position ``attr[4:7]`` (``planes``,
+    ``run_planes``)."""
     bx, by = planes[1] * yn + planes[2], planes[4] * yn + planes[5]
     bz, bt = planes[7] * yn + planes[8], planes[10] * yn + planes[11]
     for q in range(c1 - c0):
         xn = (c0 + q + 0.5) * sx - 1.0
+        columns[at + q] = c0 + q
         attr[0, at + q] = planes[0] * xn + bx
         attr[1, at + q] = planes[3] * xn + by
         attr[2, at + q] = planes[6] * xn + bz
@@ -685,7 +690,7 @@ def light_gathered(attr, n, dir_lights, rgba, specular, shininess, whole, lit):
     runs they came from): ``rgba`` + each light's Lambert term, then, ``specular``, each
     light's Blinn-Phong term, into ``lit`` (3, >= n) (red, green, blue rows: unit-stride
     loops vectorize, interleaved ones did not). The same operations in the same order
-    as ``lambert_span`` and ``blinn_run`` (bit-identical)."""
+    as ``lambert_span`` and ``blinn_run`` (bit-identical); ``attr`` is overwritten."""
     nx, ny, nz, total = attr[0, :n], attr[1, :n], attr[2, :n], attr[3, :n]
     scale, spec = attr[7, :n], attr[8, :n]
     red, green, blue = lit[0, :n], lit[1, :n], lit[2, :n]
@@ -704,13 +709,19 @@ def light_gathered(attr, n, dir_lights, rgba, specular, shininess, whole, lit):
             green[i] += ndotl * kg
             blue[i] += ndotl * kb
     if specular:
-        px, py, pz = attr[4, :n], attr[5, :n], attr[6, :n]
+        vx, vy, vz = attr[4, :n], attr[5, :n], attr[6, :n]
+        for i in range(n):              # unit normals and view vectors, once for all lights
+            ux, uy, uz = view_vector(vx[i], vy[i], vz[i], total[i])
+            vx[i] = ux
+            vy[i] = uy
+            vz[i] = uz
+            nx[i] *= scale[i]
+            ny[i] *= scale[i]
+            nz[i] *= scale[i]
         for k in range(dir_lights.shape[0]):
             lx, ly, lz = dir_lights[k, 0], dir_lights[k, 1], dir_lights[k, 2]
             for i in range(n):
-                inv = 1.0 / total[i] if total[i] != 0.0 else 1.0
-                spec[i] = blinn_cosine(nx[i] * inv, ny[i] * inv, nz[i] * inv, px[i] * inv,
-                                       py[i] * inv, pz[i] * inv, lx, ly, lz)
+                spec[i] = blinn_cosine(nx[i], ny[i], nz[i], vx[i], vy[i], vz[i], lx, ly, lz)
             specular_power(spec, n, shininess, whole)
             sr, sg, sb = dir_lights[k, 6], dir_lights[k, 7], dir_lights[k, 8]
             for i in range(n):
@@ -722,7 +733,7 @@ def light_gathered(attr, n, dir_lights, rgba, specular, shininess, whole, lit):
 @fragment_kernel
 def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, normals, eye,
                            dir_lights, rgba, specular, shininess, whole, color, runs, planes,
-                           attr, lit):
+                           attr, lit, columns):
     """One-sided Phong shading with only directional lights and material colours (OpenGL
     2.1 §2.14.1), rows ``row_min..row_max``: ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the
     interpolated normal renormalized, plus, ``specular``, each light's Blinn-Phong term.
@@ -734,10 +745,10 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
     is lit on its own (``lambert_span``, ``blinn_run``: vectorized along the run). The
     runs of small triangles are a pixel or two, too short for a vectorized loop, so their
     pixels are gathered (``gather_run``), lit together (``light_gathered``) and copied
-    back. Scratch: ``runs`` (2, 4, width) and ``planes`` (2, width, N_PLANES), the run
-    lists of this row and the previous one (face, end, start, gathered slot or −1);
-    ``attr`` (ATTR_ROWS, width); ``lit`` (3, width) of the colour's dtype (so each sum
-    rounds as it does in the colour buffer)."""
+    back. Scratch: ``runs`` (2, 2, width) and ``planes`` (2, width, N_PLANES), the run
+    lists of this row and the previous one (face, end column); ``attr`` (ATTR_ROWS,
+    width), ``lit`` (3, width) of the colour's dtype (so each sum rounds as it does in
+    the colour buffer) and ``columns`` (width,) int64, per gathered pixel."""
     sx = 2.0 / width
     n_prev = 0
     for r in range(row_min, row_max + 1):
@@ -759,9 +770,7 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
                                   n_prev, k, planes[1 - cur], p)
                 this[0, n_runs] = f
                 this[1, n_runs] = end
-                this[2, n_runs] = c
                 if end - c >= LONG_RUN:
-                    this[3, n_runs] = -1
                     lambert_span(row_color, c, end, sx, yn, p, dir_lights, rgba)
                     for i in range(dir_lights.shape[0] if specular else 0):
                         blinn_run(row_color, c, end, sx, yn, p, dir_lights[i, 0],
@@ -769,8 +778,7 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
                                   dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
                                   attr[8])
                 else:
-                    this[3, n_runs] = gathered
-                    gather_run(p, c, end, sx, yn, specular, attr, gathered)
+                    gather_run(p, c, end, sx, yn, specular, attr, columns, gathered)
                     gathered += end - c
                 n_runs += 1
             c = end
@@ -778,14 +786,13 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
         if gathered == 0:
             continue
         light_gathered(attr, gathered, dir_lights, rgba, specular, shininess, whole, lit)
-        for j in range(n_runs):
-            at = this[3, j]
-            for q in range(this[2, j], this[1, j] if at >= 0 else 0):
-                row_color[4 * q] = lit[0, at]
-                row_color[4 * q + 1] = lit[1, at]
-                row_color[4 * q + 2] = lit[2, at]
-                row_color[4 * q + 3] = rgba[3]
-                at += 1
+        red, green, blue = lit[0], lit[1], lit[2]
+        for i in range(gathered):
+            q = 4 * columns[i]
+            row_color[q] = red[i]
+            row_color[q + 1] = green[i]
+            row_color[q + 2] = blue[i]
+            row_color[q + 3] = rgba[3]
 
 
 @fragment_kernel
