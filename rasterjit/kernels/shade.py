@@ -484,7 +484,7 @@ def run_end(row_ids, c):
     return end
 
 
-@inline_kernel
+@kernel
 def normal_scale(nx, ny, nz, total):
     """The factor that makes an interpolated normal ``(nx, ny, nz)`` (the numerators of its
     perspective-correct ratio, whose denominator is the weight sum ``total``) unit length
@@ -532,7 +532,7 @@ def lambert_span(row_color, c0, c1, sx, yn, planes3, dir_lights, rgba):
                     dir_lights[i, 2], dir_lights[i, 3], dir_lights[i, 4], dir_lights[i, 5])
 
 
-@inline_kernel
+@kernel
 def whole_power(x, e):
     """``x ** e`` for a whole exponent 0 <= e < 256 by squaring, as selects (no branches,
     no libm call), so a loop of it vectorizes; 0 ** 0 is 1, as OpenGL's specular term has
@@ -544,7 +544,7 @@ def whole_power(x, e):
     return result
 
 
-@inline_kernel
+@kernel
 def view_vector(px, py, pz, total):
     """The unit vector v = −p/|p| from eye-space point p towards the eye at the origin, p
     given by the numerators ``(px, py, pz)`` of its perspective-correct ratio over the
@@ -556,7 +556,7 @@ def view_vector(px, py, pz, total):
             pz * vscale if plen2 > 0.0 else 1.0)
 
 
-@inline_kernel
+@kernel
 def blinn_cosine(nx, ny, nz, vx, vy, vz, lx, ly, lz):
     """``max(n·h, 0)`` of Blinn-Phong (OpenGL 2.1 §2.14.1) at a point with unit normal ``n``
     (or zero), unit view vector ``v`` and unit direction ``l`` towards a directional
