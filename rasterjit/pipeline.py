@@ -522,7 +522,9 @@ class _DrawState:
 
     def shade_variant(self):
         """The shading kernel for this draw (DESIGN.md: chosen once per draw, not tested per
-        pixel), with the Lambert light table (L, 6) and constant rgba (4,) it uses."""
+        pixel), with the directional light table it uses ((L, 6): direction, Kd·I; BLINN
+        (L, 9): and Ks·I) and the constant rgba (4,); sets ``whole_shininess`` (BLINN's
+        shininess as an int when whole and below 256, else −1)."""
         mat = self.material
         dir_lights = np.zeros((0, 6))
         self.whole_shininess = -1

@@ -495,8 +495,9 @@ def test_blinn_variant_matches_the_general_phong_kernel(shininess, monkeypatch):
     assert np.abs(images[0] - images[1]).max() < 1e-5
 
 
-@pytest.mark.parametrize("specular", [False, True])
-def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, monkeypatch):
+@pytest.mark.parametrize("specular, shininess", [(False, 0.0), (True, 13.7), (True, 24.0)])
+def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shininess,
+                                                                  monkeypatch):
     # the directional kernel sets up a run of one face's pixels once (planes copied from
     # the previous row's runs when the face was there), lights long runs on their own and
     # gathers the pixels of short ones: every pixel against the lighting formula evaluated
@@ -515,15 +516,16 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, monke
     mesh = rj.Mesh(np.r_[big.vertices - shift, small.vertices + shift],
                    np.r_[big.faces, small.faces + big.n_vertices],
                    normals=np.r_[big.normals, small.normals])
-    material = rj.Material(diffuse=(0.8, 0.5, 0.3), ambient=0.4, emission=(0.05, 0, 0),
-                           specular=0.6 if specular else 0.0, shininess=13.7)
+    material = rj.Material(diffuse=(0.8, 0.5, 0.3, 0.9), ambient=0.4, emission=(0.05, 0, 0),
+                           specular=0.6 if specular else 0.0, shininess=shininess)
     calls = []
     directional = parallel.shade_stage_directional
     monkeypatch.setattr(parallel, "shade_stage_directional",
                         lambda *args: calls.append(args) or directional(*args))
     pipe.draw(mesh, material=material, shading="phong")
     assert len(calls) == 1 and calls[0][9] == specular
-    ids, _, _, faces, clip, normals, eye, dir_lights, rgba, _, shininess, _, _ = calls[0]
+    ids, _, _, faces, clip, normals, eye, dir_lights, rgba, _, _, whole, _ = calls[0]
+    assert whole == (24 if shininess == 24.0 else -1)        # the power by squaring, or pow
     ids = ids.reshape(height, width)
     # both kinds of run, and faces that carry over from one row to the next
     starts = np.diff(ids, axis=1, prepend=-2) != 0
@@ -554,7 +556,7 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, monke
             expected += np.where(n @ light[0:3] > 0, power, 0.0)[:, None] * light[6:9]
     got = pipe.color[rows, cols]
     assert np.abs(got[:, :3] - expected).max() < 1e-5
-    assert np.all(got[:, 3] == np.float32(rgba[3]))
+    assert np.all(got[:, 3] == np.float32(0.9))                  # the background's is 1
     assert expected.std(axis=0).min() > 0.05                     # not a flat image
 
 

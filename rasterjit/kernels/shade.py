@@ -49,7 +49,8 @@ LAMBERT = 6
 LAMBERT_TEXTURED = 7        # LAMBERT with a "modulate" texture (deferred draws)
 PHONG_RUNS = 8              # Phong without vertex colours: the general lighting per pixel,
                             # the normal and position from attribute planes set up per run
-BLINN = 9                   # LAMBERT with a Blinn-Phong specular (directional lights only)
+BLINN = 9                   # LAMBERT with a Blinn-Phong specular (directional lights only);
+                            # both run shade_rows_directional
 # reflectance models (``material[15]``), read once per lit point: the branches are uniform
 # over a draw
 REFLECTANCE_MODELS = ("blinn-phong", "phong", "oren-nayar", "cook-torrance")
@@ -799,7 +800,8 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
 def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
                                 dir_lights, rgba, color, uvs, rest, texels, table, tex, planes,
                                 taps, tap_w, trgba):
-    """``shade_rows_lambert`` with a texture modulating the diffuse colour: ``uvs`` (V, 2),
+    """Lambert shading (``shade_rows_directional`` without specular) with a texture
+    modulating the diffuse colour, run by run: ``uvs`` (V, 2),
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
     when the ambient colour does not follow the diffuse), the packed texture and its codes
     ``tex`` (``fragment.py``); ``planes`` (3, 3), ``taps``, ``tap_w``, ``trgba``
