@@ -486,9 +486,10 @@ class _DrawState:
             parallel.shade_stage_unlit_colors(ids, width, height, faces, clip, self.colors,
                                               color)
         elif variant in (LAMBERT, BLINN):
-            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, self.eye,
-                                             self.dir_lights, self.rgba, variant == BLINN,
-                                             self.material[10], self.whole_shininess, color)
+            eye = self.eye if variant == BLINN else None     # None: Lambert, no specular
+            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, eye,
+                                             self.dir_lights, self.rgba, self.material[10],
+                                             self.whole_shininess, color)
         elif variant == PHONG_RUNS:
             parallel.shade_stage_phong_runs(ids, width, height, faces, clip, self.eye, normals,
                                             self.material, self.lights, self.light_model,

@@ -481,7 +481,7 @@ def test_blinn_variant_matches_the_general_phong_kernel(shininess, monkeypatch):
     calls = []
     directional = parallel.shade_stage_directional
     monkeypatch.setattr(parallel, "shade_stage_directional",
-                        lambda *args: calls.append(args[9]) or directional(*args))
+                        lambda *args: calls.append(args[6] is not None) or directional(*args))
     images = []
     for mesh in (sphere, colored):
         pipe.clear()
@@ -523,8 +523,8 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
     monkeypatch.setattr(parallel, "shade_stage_directional",
                         lambda *args: calls.append(args) or directional(*args))
     pipe.draw(mesh, material=material, shading="phong")
-    assert len(calls) == 1 and calls[0][9] == specular
-    ids, _, _, faces, clip, normals, eye, dir_lights, rgba, _, _, whole, _ = calls[0]
+    assert len(calls) == 1 and (calls[0][6] is not None) == specular
+    ids, _, _, faces, clip, normals, eye, dir_lights, rgba, _, whole, _ = calls[0]
     assert whole == (24 if shininess == 24.0 else -1)        # the power by squaring, or pow
     ids = ids.reshape(height, width)
     # both kinds of run, and faces that carry over from one row to the next

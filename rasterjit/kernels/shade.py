@@ -623,24 +623,24 @@ ATTR_ROWS = 9       # per gathered pixel: normal, weight sum, position, normal s
 
 
 @inline_kernel
-def run_planes(faces, clip, normals, eye, with_eye, f, out):
+def run_planes(faces, clip, normals, eye, f, out):
     """The attribute planes of face ``f`` into ``out`` (N_PLANES,): ``face_planes3`` of the
-    normals [0:12] and, ``with_eye``, of the eye-space positions [12:21] (their weight-sum
-    plane is the normals')."""
+    normals [0:12] and, unless ``eye`` is None, of the eye-space positions [12:21] (their
+    weight-sum plane is the normals')."""
     i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
     weights = face_adjugate(clip, i0, i1, i2)
     n3 = face_planes3(weights, normals, i0, i1, i2)
     for m in range(12):
         out[m] = n3[m]
-    if with_eye:
+    if eye is not None:
         e3 = face_planes3(weights, eye, i0, i1, i2)
         for m in range(9):
             out[12 + m] = e3[m]
 
 
 @inline_kernel
-def cached_planes(faces, clip, normals, eye, with_eye, f, c, prev_runs, n_prev, k,
-                  prev_planes, out):
+def cached_planes(faces, clip, normals, eye, f, c, prev_runs, n_prev, k, prev_planes,
+                  out):
     """``run_planes`` of face ``f`` for its run from column ``c`` into ``out``. A face spans
     a few rows, so it is first looked for among the previous row's runs (``prev_runs``:
     face and end column of ``n_prev`` runs, ``prev_planes`` theirs): the next RUN_WINDOW
@@ -654,19 +654,19 @@ def cached_planes(faces, clip, normals, eye, with_eye, f, c, prev_runs, n_prev, 
     while j < stop and prev_runs[0, j] != f:
         j += 1
     if j < stop:
-        for m in range(N_PLANES if with_eye else 12):
+        for m in range(12 if eye is None else N_PLANES):
             out[m] = prev_planes[j, m]
     else:
-        run_planes(faces, clip, normals, eye, with_eye, f, out)
+        run_planes(faces, clip, normals, eye, f, out)
     return k
 
 
 @inline_kernel
-def gather_run(planes, c0, c1, sx, yn, with_eye, attr, columns, at):
+def gather_run(planes, c0, c1, sx, yn, eye, attr, columns, at):
     """A short run's pixels, columns ``c0..c1-1``, into the gathered slots ``at..``: their
     column ``columns``, the numerators of the perspective-correct normal ``attr[0:3]``,
-    the weight sum ``attr[3]`` and, ``with_eye``, the position ``attr[4:7]`` (``planes``,
-    ``run_planes``)."""
+    the weight sum ``attr[3]`` and, unless ``eye`` is None, the position ``attr[4:7]``
+    (``planes``, ``run_planes``)."""
     bx, by = planes[1] * yn + planes[2], planes[4] * yn + planes[5]
     bz, bt = planes[7] * yn + planes[8], planes[10] * yn + planes[11]
     for q in range(c1 - c0):
@@ -676,7 +676,7 @@ def gather_run(planes, c0, c1, sx, yn, with_eye, attr, columns, at):
         attr[1, at + q] = planes[3] * xn + by
         attr[2, at + q] = planes[6] * xn + bz
         attr[3, at + q] = planes[9] * xn + bt
-    if with_eye:
+    if eye is not None:
         ex, ey, ez = planes[13] * yn + planes[14], planes[16] * yn + planes[17], planes[19] * yn + planes[20]
         for q in range(c1 - c0):
             xn = (c0 + q + 0.5) * sx - 1.0
@@ -686,10 +686,10 @@ def gather_run(planes, c0, c1, sx, yn, with_eye, attr, columns, at):
 
 
 @inline_kernel
-def light_gathered(attr, n, dir_lights, rgba, specular, shininess, whole, lit):
+def light_gathered(attr, n, dir_lights, rgba, eye, shininess, whole, lit):
     """The ``n`` gathered pixels of a row lit at once (every loop vectorized, whatever the
-    runs they came from): ``rgba`` + each light's Lambert term, then, ``specular``, each
-    light's Blinn-Phong term, into ``lit`` (3, >= n) (red, green, blue rows: unit-stride
+    runs they came from): ``rgba`` + each light's Lambert term, then, unless ``eye`` is
+    None, each light's Blinn-Phong term, into ``lit`` (3, >= n) (red, green, blue rows: unit-stride
     loops vectorize, interleaved ones did not). The same operations in the same order
     as ``lambert_span`` and ``blinn_run`` (bit-identical); ``attr`` is overwritten."""
     nx, ny, nz, total = attr[0, :n], attr[1, :n], attr[2, :n], attr[3, :n]
@@ -709,7 +709,7 @@ def light_gathered(attr, n, dir_lights, rgba, specular, shininess, whole, lit):
             red[i] += ndotl * kr
             green[i] += ndotl * kg
             blue[i] += ndotl * kb
-    if specular:
+    if eye is not None:
         vx, vy, vz = attr[4, :n], attr[5, :n], attr[6, :n]
         for i in range(n):              # unit normals and view vectors, once for all lights
             ux, uy, uz = view_vector(vx[i], vy[i], vz[i], total[i])
@@ -733,12 +733,15 @@ def light_gathered(attr, n, dir_lights, rgba, specular, shininess, whole, lit):
 
 @fragment_kernel
 def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, normals, eye,
-                           dir_lights, rgba, specular, shininess, whole, color, runs, planes,
-                           attr, lit, columns):
+                           dir_lights, rgba, shininess, whole, color, runs, planes, attr, lit,
+                           columns):
     """One-sided Phong shading with only directional lights and material colours (OpenGL
     2.1 §2.14.1), rows ``row_min..row_max``: ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the
-    interpolated normal renormalized, plus, ``specular``, each light's Blinn-Phong term.
-    ``dir_lights`` (L, 6) or, ``specular``, (L, 9): unit direction towards the light,
+    interpolated normal renormalized, plus, when ``eye`` (the eye-space vertices) is not
+    None, each light's Blinn-Phong term. ``eye`` None or not are two compiled versions:
+    Numba prunes the ``eye is None`` branches as it compiles, so the Lambert one holds no
+    specular code (a third less to compile). ``dir_lights`` (L, 6), or (L, 9) with a
+    specular: unit direction towards the light,
     Kd·I, Ks·I; ``rgba`` (4,) the emission + ambient term and the alpha; ``shininess`` the
     exponent, ``whole`` it as an integer when it is one below 256 (else −1).
 
@@ -767,26 +770,27 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
             end = run_end(row_ids, c)
             if f >= 0:
                 p = planes[cur, n_runs]
-                k = cached_planes(faces, clip, normals, eye, specular, f, c, runs[1 - cur],
-                                  n_prev, k, planes[1 - cur], p)
+                k = cached_planes(faces, clip, normals, eye, f, c, runs[1 - cur], n_prev, k,
+                                  planes[1 - cur], p)
                 this[0, n_runs] = f
                 this[1, n_runs] = end
                 if end - c >= LONG_RUN:
                     lambert_span(row_color, c, end, sx, yn, p, dir_lights, rgba)
-                    for i in range(dir_lights.shape[0] if specular else 0):
-                        blinn_run(row_color, c, end, sx, yn, p, dir_lights[i, 0],
-                                  dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6],
-                                  dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
-                                  attr[8])
+                    if eye is not None:
+                        for i in range(dir_lights.shape[0]):
+                            blinn_run(row_color, c, end, sx, yn, p, dir_lights[i, 0],
+                                      dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6],
+                                      dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
+                                      attr[8])
                 else:
-                    gather_run(p, c, end, sx, yn, specular, attr, columns, gathered)
+                    gather_run(p, c, end, sx, yn, eye, attr, columns, gathered)
                     gathered += end - c
                 n_runs += 1
             c = end
         n_prev = n_runs
         if gathered == 0:
             continue
-        light_gathered(attr, gathered, dir_lights, rgba, specular, shininess, whole, lit)
+        light_gathered(attr, gathered, dir_lights, rgba, eye, shininess, whole, lit)
         red, green, blue = lit[0], lit[1], lit[2]
         for i in range(gathered):
             q = 4 * columns[i]
