@@ -61,7 +61,7 @@ COOK_TORRANCE = 3
 GGX_MIN_ALPHA = 1e-3    # roughness 0 would make the GGX lobe a delta (0/0 at n·h = 1)
 
 
-@inline_kernel
+@kernel
 def oren_nayar_factor(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndotl, on_a, on_b):
     """Oren & Nayar 1994 ("Generalization of Lambert's reflectance model", SIGGRAPH), the
     qualitative model: ``A + B·max(0, cos(φr − φi))·sin α·tan β`` with α = max(θi, θr),
@@ -85,7 +85,7 @@ def oren_nayar_factor(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndotl, on_a, on_b):
     return on_a + on_b * cos_phi * sin_alpha * tan_beta
 
 
-@inline_kernel
+@kernel
 def phong_specular(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndotl, shininess):
     """Phong 1975 ("Illumination for computer generated pictures", CACM 18(6)):
     ``max(r·v, 0)^s`` with the mirror direction ``r = 2(n·l)n − l`` (0^0 = 1, as OpenGL's
@@ -97,7 +97,7 @@ def phong_specular(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndotl, shininess):
     return rdotv ** shininess if rdotv > 0.0 or shininess != 0.0 else 1.0
 
 
-@inline_kernel
+@kernel
 def cook_torrance_specular(nx, ny, nz, lx, ly, lz, vx, vy, vz, ndotl, alpha, f0r, f0g, f0b):
     """Microfacet specular (Cook & Torrance 1982, "A reflectance model for computer
     graphics", ACM TOG 1(1)) ``D·G·F / (4 (n·l)(n·v)) · (n·l)`` per rgb channel, with the
