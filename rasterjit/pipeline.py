@@ -538,9 +538,12 @@ class _DrawState:
             rgba[:] = mat[3:7]
             return (UNLIT_COLORS if has_colors else CONSTANT), dir_lights, rgba
         lights = self.lights
-        if (self.mode == PHONG and not has_colors and not mat[7:10].any()
-                and (lights[:, 0] == 1.0).all() and not self.two_sided
-                and mat[15] in (BLINN_PHONG, PHONG_MODEL)):
+        # one-sided Phong, material colours, only directional lights: the directional
+        # kernels, with Kd·I (and for BLINN Ks·I) per light
+        directional = (self.mode == PHONG and not has_colors and not self.two_sided
+                       and (lights[:, 0] == 1.0).all())
+        black_specular = not mat[7:10].any()
+        if directional and black_specular and mat[15] in (BLINN_PHONG, PHONG_MODEL):
             rgba = self.constant_term()
             dir_lights = np.ascontiguousarray(
                 np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7]])
@@ -550,11 +553,9 @@ class _DrawState:
                                                          else mat[0:3] * self.ambient[:3])
                 return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
-        if (self.mode == PHONG and not has_colors and not textured
-                and (lights[:, 0] == 1.0).all() and not self.two_sided
-                and mat[15] == BLINN_PHONG):
-            # Lambert plus a Blinn-Phong specular: Kd·I and Ks·I per light, and the
-            # shininess as a whole number for the power by squaring (< 256), else -1
+        if directional and not textured and mat[15] == BLINN_PHONG:
+            # Lambert plus a Blinn-Phong specular; the shininess as a whole number for the
+            # power by squaring (< 256), else -1
             rgba = self.constant_term()
             dir_lights = np.ascontiguousarray(
                 np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7], mat[7:10] * lights[:, 4:7]])
