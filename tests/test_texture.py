@@ -6,6 +6,7 @@ integers) for every filter and wrap pair, against scipy.ndimage.map_coordinates 
 image's row 0 is its top while v = 0 is its bottom; scipy's "grid-wrap", "nearest" and
 "reflect" modes are GL's repeat, clamp-to-edge and mirrored repeat), and on exact tiny cases.
 """
+import numba
 import numpy as np
 import pytest
 from PIL import Image
@@ -365,3 +366,47 @@ def test_texture_sample_method():
     with pytest.raises(ValueError, match="lod must not be NaN"):
         tex.sample([(0.5, 0.5)], lod=np.nan)
     assert "levels=4" in repr(tex)
+
+
+# --- sample_span, the shading loops' sampler ----------------------------------------------
+@numba.njit(cache=False)
+def _sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, out):
+    taps = np.zeros((4, K.SPAN), np.int64)
+    tap_w = np.zeros((4, K.SPAN))
+    K.sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, taps, tap_w, out)
+
+
+@pytest.mark.parametrize("filter", FILTERS)
+@pytest.mark.parametrize("wrap", ["repeat", "clamp", "mirror"])
+def test_sample_span_is_sample_at_pixel_by_pixel(filter, wrap):
+    """sample_span's fast path (in-range spans; texels kept when neighbouring samples share
+    their 2x2 block or slide one column) and its general path give exactly sample_at's value
+    at every pixel (sample_each: one sample_at a pixel): magnified (0.1 to 1 texel a pixel: repeats and slides), minified (jumps of
+    several texels), perspective (S varies along the span) and spans crossing the edges."""
+    tex = Texture(random_image(48, 64, seed=21), filter, wrap)
+    texels, table, *codes = tex.packed()
+    codes = np.array([1, 0, *codes], np.int64)
+    width, height = 640, 480
+    sx = 2.0 / width
+    rng = np.random.default_rng(22)
+    fast = 0
+    for case in range(300):
+        texels_per_px = 10.0 ** rng.uniform(-1, 0.7)           # 0.1 .. 5 texels a pixel
+        s = np.array([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 1.0])
+        if case % 3 == 0:
+            s[:2] = 0.0                                          # affine: S constant
+        du = texels_per_px / (64 * sx) * rng.choice([-1, 1]) * (case % 5 != 0)  # or constant
+        dv = rng.uniform(-0.2, 0.2) * du
+        planes = np.array([[du, rng.uniform(-0.3, 0.3), rng.uniform(0.1, 0.9)],
+                           [dv, rng.uniform(-0.3, 0.3), rng.uniform(0.1, 0.9)], s])
+        n = int(rng.integers(1, K.SPAN + 1))
+        c0 = int(rng.integers(0, width - n + 1))
+        yn = rng.uniform(-1, 1)
+        span, each = np.full((4, K.SPAN), -1.0), np.full((4, K.SPAN), -2.0)
+        _sample_span(texels, table, codes, planes, c0, n, sx, yn, width, height, span)
+        K.sample_each(texels, table, codes, planes, c0, n, sx, yn, width, height, each)
+        np.testing.assert_array_equal(span[:, :n], each[:, :n])
+        fast += filter != "trilinear" and K.span_inside(table, planes, (c0 + 0.5) * sx - 1.0,
+                                                        (c0 + n - 0.5) * sx - 1.0, yn,
+                                                        filter == "nearest")
+    assert filter == "trilinear" or fast > 60, fast            # both paths were taken

@@ -180,6 +180,15 @@ def gather(texels, o00, o10, o01, o11, w00, w10, w01, w11):
 
 
 @inline_kernel
+def texel_at(texels, p):
+    """The RGBA texel at the in-range offset ``p`` of the packed ``texels``, as float64
+    (read by unsigned index, as in :func:`gather`)."""
+    q = np.uint64(p)
+    return (np.float64(texels[q]), np.float64(texels[q + np.uint64(1)]),
+            np.float64(texels[q + np.uint64(2)]), np.float64(texels[q + np.uint64(3)]))
+
+
+@inline_kernel
 def mip_levels(lod, last):
     """(d1, d2, f) of GL_LINEAR_MIPMAP_LINEAR (OpenGL 2.1 §3.8.8) for λ = ``lod`` and last
     level ``last``: λ <= 0 (or NaN) is magnification, (0, 0, 0); λ >= last gives
@@ -301,15 +310,31 @@ def lod_at(filter, ux, uy, vx, vy, sx_, sy_, u, v, inv, width, height, w0, h0):
 
 
 @inline_kernel
-def plane_uv(planes, xn, yn):
-    """(u, v, 1 / S) at NDC (xn, yn) of the texture-coordinate planes ``planes`` (3, 3),
-    rows U, V, S: u = U·(xn, yn, 1) / S·(xn, yn, 1), the perspective-correct interpolation
-    (``shade.face_attribute_planes``); 1 / S is 0 where S is 0."""
-    s = planes[2, 0] * xn + planes[2, 1] * yn + planes[2, 2]
+def plane_row(planes, yn):
+    """The texture-coordinate planes ``planes`` (3, 3), rows U, V, S, on the row at NDC
+    ``yn``, as scalars: per plane its x coefficient, its y term at ``yn`` and its constant
+    (:func:`row_uv` takes them)."""
+    return (planes[0, 0], planes[0, 1] * yn, planes[0, 2], planes[1, 0], planes[1, 1] * yn,
+            planes[1, 2], planes[2, 0], planes[2, 1] * yn, planes[2, 2])
+
+
+@inline_kernel
+def row_uv(ux, uy, u1, vx, vy, v1, sx, sy, s1, xn):
+    """(u, v, 1 / S) at NDC x ``xn`` of a row's planes (:func:`plane_row`):
+    u = U·(xn, yn, 1) / S·(xn, yn, 1), the perspective-correct interpolation
+    (``shade.face_attribute_planes``), each dot product summed x, y, constant; 1 / S is 0
+    where S is 0."""
+    s = sx * xn + sy + s1
     inv = 1.0 / s if s != 0.0 else 0.0
-    u = (planes[0, 0] * xn + planes[0, 1] * yn + planes[0, 2]) * inv
-    v = (planes[1, 0] * xn + planes[1, 1] * yn + planes[1, 2]) * inv
-    return u, v, inv
+    return (ux * xn + uy + u1) * inv, (vx * xn + vy + v1) * inv, inv
+
+
+@inline_kernel
+def plane_uv(planes, xn, yn):
+    """(u, v, 1 / S) at NDC (xn, yn) of the texture-coordinate planes ``planes`` (3, 3)
+    (:func:`row_uv`)."""
+    ux, uy, u1, vx, vy, v1, sx, sy, s1 = plane_row(planes, yn)
+    return row_uv(ux, uy, u1, vx, vy, v1, sx, sy, s1, xn)
 
 
 @inline_kernel
@@ -363,13 +388,16 @@ def sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, taps, 
     """The texture's rgba at the centres of pixels ``c0 .. c0 + n − 1`` (n <= SPAN) of
     the row at NDC ``yn`` into ``out[:, :n]`` ((4, SPAN) float64: channel, then sample),
     exactly as :func:`sample_at` at xn = (c + 0.5)·``sx`` − 1 gives them; ``taps``
-    (4, SPAN) int64 and ``tap_w`` (4, SPAN) float64 are scratch, laid out tap first so
+    (4, SPAN) int64 (two rows used) and ``tap_w`` (4, SPAN) float64 are scratch, laid out tap first so
     that consecutive samples' values are adjacent (unit-stride stores, which LLVM
     vectorizes; with (SPAN, 4) rows the loop ran 1.5x slower).
 
     Nearest and bilinear spans whose taps all lie inside the texture (:func:`span_inside`,
     most spans of a magnified or mildly minified texture) run in two loops: texel offsets
-    and weights without wrap arithmetic, a loop LLVM vectorizes, then the texel reads.
+    and weights without wrap arithmetic, a loop LLVM vectorizes, then the texel reads,
+    which keep the texels of the sample before when the 2x2 block is the same or one
+    column on (a magnified texture's neighbours; the full-screen quad's frame 0.85-0.93x
+    the time, benchmarks/RESULTS.md).
     Per sample, wrapping costs more than the rest of a bilinear sample (measured in
     benchmarks/RESULTS.md). The indices are still clamped into the level there, so no
     read can leave it whatever the rounding. Other spans (trilinear, or taps near or past
@@ -383,16 +411,32 @@ def sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, taps, 
         sample_each(texels, table, tex, planes, c0, n, sx, yn, width, height, out)
         return
     offset, w, h, stride = table[0, 0], table[0, 1], table[0, 2], table[0, 3]
+    # the planes in scalars, read once: the stores below could alias ``planes``
+    ux, uy, u1, vx, vy, v1, sx_, sy_, s1 = plane_row(planes, yn)
     for k in range(n):
-        u, v, inv = plane_uv(planes, (c0 + k + 0.5) * sx - 1.0, yn)
+        u, v, inv = row_uv(ux, uy, u1, vx, vy, v1, sx_, sy_, s1, (c0 + k + 0.5) * sx - 1.0)
         i, j, alpha, beta = level_coords(w, h, u, v, nearest)
         i = min(max(i, 0), w - 2)
         j = min(max(j, 0), h - 2)
-        o00, o10, o01, o11, w00, w10, w01, w11 = tap_set(offset, h, stride, i, i + 1, j,
-                                                         j + 1, 1.0, alpha, beta)
-        taps[0, k], taps[1, k], taps[2, k], taps[3, k] = o00, o10, o01, o11
+        o00, _, o01, _, w00, w10, w01, w11 = tap_set(offset, h, stride, i, i + 1, j, j + 1,
+                                                     1.0, alpha, beta)
+        taps[0, k], taps[1, k] = o00, o01
         tap_w[0, k], tap_w[1, k], tap_w[2, k], tap_w[3, k] = w00, w10, w01, w11
+    # Columns i and i + 1 are 4 floats apart, so the taps are o00, o00 + 4, o01, o01 + 4.
+    # Neighbouring samples of a magnified texture often have the same 2x2 texels, or the 2x2
+    # one column to the right (whose left column is this one's right column): those are kept
+    # from the sample before, not read again. The sums are gather's, in its order.
+    prev = np.int64(-1)
+    t00 = t10 = t01 = t11 = (0.0, 0.0, 0.0, 0.0)
     for k in range(n):
-        tr, tg, tb, ta = gather(texels, taps[0, k], taps[1, k], taps[2, k], taps[3, k],
-                            tap_w[0, k], tap_w[1, k], tap_w[2, k], tap_w[3, k])
-        out[0, k], out[1, k], out[2, k], out[3, k] = tr, tg, tb, ta
+        o00, o01 = taps[0, k], taps[1, k]
+        if o00 != prev:
+            if o00 == prev + 4:
+                t00, t01 = t10, t11
+            else:
+                t00, t01 = texel_at(texels, o00), texel_at(texels, o01)
+            t10, t11 = texel_at(texels, o00 + 4), texel_at(texels, o01 + 4)
+            prev = o00
+        w00, w10, w01, w11 = tap_w[0, k], tap_w[1, k], tap_w[2, k], tap_w[3, k]
+        for ch in range(4):
+            out[ch, k] = w00 * t00[ch] + w10 * t10[ch] + w01 * t01[ch] + w11 * t11[ch]
