@@ -295,6 +295,23 @@ def _invertible(m, name):
     return m
 
 
+def _perspective_rays(projection):
+    """(gx, hx, gy, hy) of a perspective projection whose clip w is −a·z (a > 0) and whose x
+    and y have no other terms than x, z and y, z (``perspective`` and ``frustum`` make
+    them): the eye-space points seen through NDC (xn, yn) are t·(−(gx·xn + hx),
+    −(gy·yn + hy), −1), t > 0, so the view vector there is (gx·xn + hx, gy·yn + hy, 1)
+    normalized, whatever the surface (``shade.ray_view``). From xn = (P00·x + P02·z) / (P32·z):
+    gx = P32 / P00, hx = −P02 / P00, and likewise in y. None for any other projection
+    (orthographic ones among them: their view vector depends on depth)."""
+    p = projection
+    if (p[3, 0] == 0.0 and p[3, 1] == 0.0 and p[3, 3] == 0.0 and p[3, 2] < 0.0
+            and p[0, 1] == 0.0 and p[0, 3] == 0.0 and p[1, 0] == 0.0 and p[1, 3] == 0.0
+            and p[0, 0] != 0.0 and p[1, 1] != 0.0):
+        return np.array([p[3, 2] / p[0, 0], -p[0, 2] / p[0, 0],
+                         p[3, 2] / p[1, 1], -p[1, 2] / p[1, 1]])
+    return None
+
+
 class _DrawState:
     """Everything one draw derives once from the pipeline state, and its stage calls.
 
@@ -350,7 +367,7 @@ class _DrawState:
         self.win_z = self._buffer("win_z", n)
         use_normals = self.mode in (GOURAUD, PHONG)
         # eye-space positions: for the view vector and point lights (not unlit or Lambert)
-        use_eye = self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS, BLINN)
+        use_eye = self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS)
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)
         self.eye = self._buffer("eye", (n if use_eye else 0, 3))
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3))
@@ -486,8 +503,8 @@ class _DrawState:
             parallel.shade_stage_unlit_colors(ids, width, height, faces, clip, self.colors,
                                               color)
         elif variant in (LAMBERT, BLINN):
-            eye = self.eye if variant == BLINN else None     # None: Lambert, no specular
-            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, eye,
+            ray = self.view_ray if variant == BLINN else None     # None: Lambert, no specular
+            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, ray,
                                              self.dir_lights, self.rgba, self.material[10],
                                              self.whole_shininess, color)
         elif variant == PHONG_RUNS:
@@ -553,7 +570,9 @@ class _DrawState:
                                                          else mat[0:3] * self.ambient[:3])
                 return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
-        if directional and not textured and mat[15] == BLINN_PHONG:
+        self.view_ray = _perspective_rays(self.pipe.projection)
+        if (directional and not textured and mat[15] == BLINN_PHONG
+                and self.view_ray is not None):
             # Lambert plus a Blinn-Phong specular; the shininess as a whole number for the
             # power by squaring (< 256), else -1
             rgba = self.constant_term()

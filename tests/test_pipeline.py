@@ -524,7 +524,7 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
                         lambda *args: calls.append(args) or directional(*args))
     pipe.draw(mesh, material=material, shading="phong")
     assert len(calls) == 1 and (calls[0][6] is not None) == specular
-    ids, _, _, faces, clip, normals, eye, dir_lights, rgba, _, whole, _ = calls[0]
+    ids, _, _, faces, clip, normals, _, dir_lights, rgba, _, whole, _ = calls[0]
     assert whole == (24 if shininess == 24.0 else -1)        # the power by squaring, or pow
     ids = ids.reshape(height, width)
     # both kinds of run, and faces that carry over from one row to the next
@@ -548,6 +548,7 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
         ndotl = n @ light[0:3]
         expected += np.maximum(ndotl, 0.0)[:, None] * light[3:6]
     if specular:
+        eye = mesh.vertices @ pipe.view[:3, :3].T + pipe.view[:3, 3]   # the model is identity
         p = np.einsum("pv,pvc->pc", b, eye[corners])
         for light in dir_lights:
             h = light[0:3] - p / np.linalg.norm(p, axis=1, keepdims=True)
@@ -558,6 +559,40 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
     assert np.abs(got[:, :3] - expected).max() < 1e-5
     assert np.all(got[:, 3] == np.float32(0.9))                  # the background's is 1
     assert expected.std(axis=0).min() > 0.05                     # not a flat image
+
+
+def test_blinn_variant_follows_perspective_rays_and_leaves_other_projections_alone(
+        monkeypatch):
+    # the Blinn-Phong directional kernel takes its view vector from the pixel's ray: an
+    # off-centre frustum must give what the general Phong kernel gives (vertex colours
+    # select it), and an orthographic projection, whose view vector depends on depth, must
+    # not take the directional kernel at all
+    from rasterjit.kernels import parallel
+    calls = []
+    directional = parallel.shade_stage_directional
+    monkeypatch.setattr(parallel, "shade_stage_directional",
+                        lambda *args: calls.append(args) or directional(*args))
+    pipe = rj.Pipeline(120, 90)
+    pipe.view = rj.look_at((0.6, 0.4, 3), (0, 0, 0), (0, 1, 0))
+    pipe.lights = [rj.AmbientLight(0.1), rj.DirectionalLight((-1, -1, -1), (1, 0.9, 0.8)),
+                   rj.DirectionalLight((1, 0.2, -1), (0.3, 0.3, 0.4), space="camera")]
+    sphere = rj.shapes.sphere_with_triangles(3000, radius=1.0)
+    colored = rj.Mesh(sphere.vertices, sphere.faces, normals=sphere.normals,
+                      colors=np.tile((0.8, 0.5, 0.3, 1.0), (sphere.n_vertices, 1)))
+    material = rj.Material(diffuse=(0.8, 0.5, 0.3), specular=0.7, shininess=20)
+    for projection, kernel_calls in ((rj.frustum(-0.3, 0.15, -0.1, 0.25, 0.5, 10), 1),
+                                     (rj.ortho(-1.5, 1.5, -1.2, 1.2, 0.1, 10), 0)):
+        pipe.projection = projection
+        images = []
+        for mesh in (sphere, colored):
+            calls.clear()
+            pipe.clear()
+            pipe.draw(mesh, material=material, shading="phong")
+            assert len(calls) == (kernel_calls if mesh is sphere else 0)
+            images.append(pipe.color.copy())
+        lit = images[1][..., 0] > 0.05
+        assert lit.mean() > 0.3 and images[1][..., 0].max() > 0.9     # a highlight
+        assert np.abs(images[0] - images[1]).max() < 1e-5
 
 
 def test_lambert_and_constant_variants_match_the_general_shading_kernels():
