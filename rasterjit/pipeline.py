@@ -367,7 +367,8 @@ class _DrawState:
         self.win_z = self._buffer("win_z", n)
         use_normals = self.mode in (GOURAUD, PHONG)
         # eye-space positions: for the view vector and point lights (not unlit or Lambert)
-        use_eye = self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS)
+        use_eye = (self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS)
+                   or (self.variant == BLINN and self.view_ray is None))
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)
         self.eye = self._buffer("eye", (n if use_eye else 0, 3))
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3))
@@ -503,8 +504,10 @@ class _DrawState:
             parallel.shade_stage_unlit_colors(ids, width, height, faces, clip, self.colors,
                                               color)
         elif variant in (LAMBERT, BLINN):
-            ray = self.view_ray if variant == BLINN else None     # None: Lambert, no specular
-            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, ray,
+            # Lambert: both None; Blinn-Phong: the pixel rays, or the eye-space vertices
+            ray = self.view_ray if variant == BLINN else None
+            eye = self.eye if variant == BLINN and ray is None else None
+            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, ray, eye,
                                              self.dir_lights, self.rgba, self.material[10],
                                              self.whole_shininess, color)
         elif variant == PHONG_RUNS:
@@ -546,6 +549,7 @@ class _DrawState:
         mat = self.material
         dir_lights = np.zeros((0, 6))
         self.whole_shininess = -1
+        self.view_ray = _perspective_rays(self.pipe.projection)   # None: not a perspective
         rgba = np.zeros(4)
         has_colors = self.mesh.colors is not None
         textured = self.tex[0] != 0
@@ -570,9 +574,7 @@ class _DrawState:
                                                          else mat[0:3] * self.ambient[:3])
                 return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
-        self.view_ray = _perspective_rays(self.pipe.projection)
-        if (directional and not textured and mat[15] == BLINN_PHONG
-                and self.view_ray is not None):
+        if directional and not textured and mat[15] == BLINN_PHONG:
             # Lambert plus a Blinn-Phong specular; the shininess as a whole number for the
             # power by squaring (< 256), else -1
             rgba = self.constant_term()

@@ -524,7 +524,8 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
                         lambda *args: calls.append(args) or directional(*args))
     pipe.draw(mesh, material=material, shading="phong")
     assert len(calls) == 1 and (calls[0][6] is not None) == specular
-    ids, _, _, faces, clip, normals, _, dir_lights, rgba, _, whole, _ = calls[0]
+    ids, _, _, faces, clip, normals, ray, eye, dir_lights, rgba, _, whole, _ = calls[0]
+    assert eye is None                           # a perspective: the view vector from rays
     assert whole == (24 if shininess == 24.0 else -1)        # the power by squaring, or pow
     ids = ids.reshape(height, width)
     # both kinds of run, and faces that carry over from one row to the next
@@ -548,7 +549,7 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
         ndotl = n @ light[0:3]
         expected += np.maximum(ndotl, 0.0)[:, None] * light[3:6]
     if specular:
-        eye = mesh.vertices @ pipe.view[:3, :3].T + pipe.view[:3, 3]   # the model is identity
+        eye = mesh.vertices @ pipe.view[:3, :3].T + pipe.view[:3, 3]   # model: identity
         p = np.einsum("pv,pvc->pc", b, eye[corners])
         for light in dir_lights:
             h = light[0:3] - p / np.linalg.norm(p, axis=1, keepdims=True)
@@ -561,12 +562,12 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
     assert expected.std(axis=0).min() > 0.05                     # not a flat image
 
 
-def test_blinn_variant_follows_perspective_rays_and_leaves_other_projections_alone(
+def test_blinn_variant_view_vector_from_rays_or_positions_matches_the_general_kernel(
         monkeypatch):
-    # the Blinn-Phong directional kernel takes its view vector from the pixel's ray: an
-    # off-centre frustum must give what the general Phong kernel gives (vertex colours
-    # select it), and an orthographic projection, whose view vector depends on depth, must
-    # not take the directional kernel at all
+    # the Blinn-Phong directional kernel takes its view vector from the pixel's ray under a
+    # perspective projection, from interpolated eye-space positions under any other: an
+    # off-centre frustum and an orthographic projection must both give what the general
+    # Phong kernel gives (vertex colours select it)
     from rasterjit.kernels import parallel
     calls = []
     directional = parallel.shade_stage_directional
@@ -580,15 +581,18 @@ def test_blinn_variant_follows_perspective_rays_and_leaves_other_projections_alo
     colored = rj.Mesh(sphere.vertices, sphere.faces, normals=sphere.normals,
                       colors=np.tile((0.8, 0.5, 0.3, 1.0), (sphere.n_vertices, 1)))
     material = rj.Material(diffuse=(0.8, 0.5, 0.3), specular=0.7, shininess=20)
-    for projection, kernel_calls in ((rj.frustum(-0.3, 0.15, -0.1, 0.25, 0.5, 10), 1),
-                                     (rj.ortho(-1.5, 1.5, -1.2, 1.2, 0.1, 10), 0)):
+    for projection, rays in ((rj.frustum(-0.3, 0.15, -0.1, 0.25, 0.5, 10), True),
+                             (rj.ortho(-1.5, 1.5, -1.2, 1.2, 0.1, 10), False)):
         pipe.projection = projection
         images = []
         for mesh in (sphere, colored):
             calls.clear()
             pipe.clear()
             pipe.draw(mesh, material=material, shading="phong")
-            assert len(calls) == (kernel_calls if mesh is sphere else 0)
+            assert len(calls) == (1 if mesh is sphere else 0)
+            if calls:
+                ray, eye = calls[0][6], calls[0][7]
+                assert (ray is not None) == rays and (eye is not None) == (not rays)
             images.append(pipe.color.copy())
         lit = images[1][..., 0] > 0.05
         assert lit.mean() > 0.3 and images[1][..., 0].max() > 0.9     # a highlight

@@ -263,9 +263,10 @@ def shade_stage_unlit_colors(ids, width, height, faces, clip, colors, color):
 
 
 @parallel_kernel
-def shade_stage_directional(ids, width, height, faces, clip, normals, ray, dir_lights,
+def shade_stage_directional(ids, width, height, faces, clip, normals, ray, eye, dir_lights,
                             rgba_const, shininess, whole, color):
-    """Phong with only directional lights (Lambert, and Blinn-Phong when ``ray`` is not None):
+    """Phong with only directional lights (Lambert, and Blinn-Phong when ``ray`` or ``eye``
+    is not None):
     ``shade_rows_directional`` band by band, each with its scratch."""
     n_bands = (height + BAND_ROWS - 1) // BAND_ROWS
     runs = np.empty((n_bands, 2, 2, width), np.int64)
@@ -276,7 +277,7 @@ def shade_stage_directional(ids, width, height, faces, clip, normals, ray, dir_l
     for band in prange(n_bands):
         row_min = band * BAND_ROWS
         shade_rows_directional(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
-                               height, faces, clip, normals, ray, dir_lights, rgba_const,
+                               height, faces, clip, normals, ray, eye, dir_lights, rgba_const,
                                shininess, whole, color, runs[band], planes[band], attr[band],
                                lit[band], columns[band])
 

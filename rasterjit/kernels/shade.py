@@ -547,6 +547,18 @@ def whole_power(x, e):
 
 
 @kernel
+def view_vector(px, py, pz, total):
+    """The unit vector v = −p/|p| from eye-space point p towards the eye at the origin, p
+    given by the numerators ``(px, py, pz)`` of its perspective-correct ratio over the
+    weight sum ``total`` (only the sign of which matters); (0, 0, 1) at the eye."""
+    plen2 = px * px + py * py + pz * pz
+    vscale = 1.0 / math.sqrt(plen2 if plen2 > 0.0 else 1.0)
+    vscale = vscale if total < 0.0 else -vscale
+    return (px * vscale if plen2 > 0.0 else 0.0, py * vscale if plen2 > 0.0 else 0.0,
+            pz * vscale if plen2 > 0.0 else 1.0)
+
+
+@kernel
 def ray_view(gx, hx, ry, xn):
     """The unit view vector v = −p/|p| at NDC x ``xn`` of a row, for a perspective
     projection (``shade_rows_directional``'s ``ray``): every eye-space point p seen
@@ -590,20 +602,28 @@ def specular_power(spec, n, shininess, whole):
 def blinn_run(row_color, c0, c1, sx, yn, planes, ray, lx, ly, lz, sr, sg, sb, shininess,
               whole, spec):
     """Blinn-Phong specular of one directional light over the run ``c0..c1-1`` of one face
-    (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``), added to the
-    colour there: the cosines in a straight-line loop (vectorized), then their power
+    (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``, or when it is
+    None from the position planes, ``view_vector``), added to the colour there: the cosines in a straight-line loop (vectorized), then their power
     (``specular_power``) times Ks·I; ``spec`` (>= run length) is scratch."""
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
     az, bz = planes[6], planes[7] * yn + planes[8]
     at, bt = planes[9], planes[10] * yn + planes[11]
-    gx, hx, ry = ray[0], ray[1], ray[2] * yn + ray[3]
+    if ray is not None:
+        gx, hx, ry = ray[0], ray[1], ray[2] * yn + ray[3]
+    else:
+        pxa, pxb = planes[12], planes[13] * yn + planes[14]
+        pya, pyb = planes[15], planes[16] * yn + planes[17]
+        pza, pzb = planes[18], planes[19] * yn + planes[20]
     n = c1 - c0
     for i in range(n):
         xn = (c0 + i + 0.5) * sx - 1.0
         nx, ny, nz, total = ax * xn + bx, ay * xn + by, az * xn + bz, at * xn + bt
         scale = normal_scale(nx, ny, nz, total)
-        vx, vy, vz = ray_view(gx, hx, ry, xn)
+        if ray is not None:
+            vx, vy, vz = ray_view(gx, hx, ry, xn)
+        else:
+            vx, vy, vz = view_vector(pxa * xn + pxb, pya * xn + pyb, pza * xn + pzb, total)
         spec[i] = blinn_cosine(nx * scale, ny * scale, nz * scale, vx, vy, vz, lx, ly, lz)
     specular_power(spec, n, shininess, whole)
     run = row_color[4 * c0:4 * c1]
@@ -616,22 +636,29 @@ def blinn_run(row_color, c0, c1, sx, yn, planes, ray, lx, ly, lz, sr, sg, sb, sh
 RUN_WINDOW = 3      # how many of the previous row's runs, from a run's column on, it
                     # searches for its face (a wider window finds almost nothing more)
 LONG_RUN = 8        # runs at least this long are lit on their own, vectorized along the run
-N_PLANES = 12       # per run: face_planes3 of the normals (their numerators, weight sum)
+N_PLANES = 21       # per run: face_planes3 of the normals (12), of the eye positions (9)
 ATTR_ROWS = 9       # per gathered pixel: normal, weight sum, view vector, normal scale, specular
 
 
 @inline_kernel
-def run_planes(faces, clip, normals, f, out):
+def run_planes(faces, clip, normals, eye, f, out):
     """The attribute planes of face ``f`` into ``out`` (N_PLANES,): ``face_planes3`` of the
-    normals."""
+    normals [0:12] and, unless ``eye`` is None, of the eye-space positions [12:21] (their
+    weight-sum plane is the normals')."""
     i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
-    n3 = face_planes3(face_adjugate(clip, i0, i1, i2), normals, i0, i1, i2)
-    for m in range(N_PLANES):
+    weights = face_adjugate(clip, i0, i1, i2)
+    n3 = face_planes3(weights, normals, i0, i1, i2)
+    for m in range(12):
         out[m] = n3[m]
+    if eye is not None:
+        e3 = face_planes3(weights, eye, i0, i1, i2)
+        for m in range(9):
+            out[12 + m] = e3[m]
 
 
 @inline_kernel
-def cached_planes(faces, clip, normals, f, c, prev_runs, n_prev, k, prev_planes, out):
+def cached_planes(faces, clip, normals, eye, f, c, prev_runs, n_prev, k, prev_planes,
+                  out):
     """``run_planes`` of face ``f`` for its run from column ``c`` into ``out``. A face spans
     a few rows, so it is first looked for among the previous row's runs (``prev_runs``:
     face and end column of ``n_prev`` runs, ``prev_planes`` theirs): the next RUN_WINDOW
@@ -645,18 +672,19 @@ def cached_planes(faces, clip, normals, f, c, prev_runs, n_prev, k, prev_planes,
     while j < stop and prev_runs[0, j] != f:
         j += 1
     if j < stop:
-        for m in range(N_PLANES):
+        for m in range(12 if eye is None else N_PLANES):
             out[m] = prev_planes[j, m]
     else:
-        run_planes(faces, clip, normals, f, out)
+        run_planes(faces, clip, normals, eye, f, out)
     return k
 
 
 @inline_kernel
-def gather_run(planes, c0, c1, sx, yn, attr, columns, at):
+def gather_run(planes, c0, c1, sx, yn, eye, attr, columns, at):
     """A short run's pixels, columns ``c0..c1-1``, into the gathered slots ``at..``: their
-    column ``columns``, the numerators of the perspective-correct normal ``attr[0:3]`` and
-    the weight sum ``attr[3]`` (``planes``, ``run_planes``)."""
+    column ``columns``, the numerators of the perspective-correct normal ``attr[0:3]``,
+    the weight sum ``attr[3]`` and, unless ``eye`` is None, the position ``attr[4:7]``
+    (``planes``, ``run_planes``)."""
     bx, by = planes[1] * yn + planes[2], planes[4] * yn + planes[5]
     bz, bt = planes[7] * yn + planes[8], planes[10] * yn + planes[11]
     for q in range(c1 - c0):
@@ -666,14 +694,23 @@ def gather_run(planes, c0, c1, sx, yn, attr, columns, at):
         attr[1, at + q] = planes[3] * xn + by
         attr[2, at + q] = planes[6] * xn + bz
         attr[3, at + q] = planes[9] * xn + bt
+    if eye is not None:
+        ex, ey, ez = planes[13] * yn + planes[14], planes[16] * yn + planes[17], planes[19] * yn + planes[20]
+        for q in range(c1 - c0):
+            xn = (c0 + q + 0.5) * sx - 1.0
+            attr[4, at + q] = planes[12] * xn + ex
+            attr[5, at + q] = planes[15] * xn + ey
+            attr[6, at + q] = planes[18] * xn + ez
 
 
 @inline_kernel
-def light_gathered(attr, columns, n, sx, yn, dir_lights, rgba, ray, shininess, whole, lit):
+def light_gathered(attr, columns, n, sx, yn, dir_lights, rgba, ray, eye, shininess, whole,
+                   lit):
     """The ``n`` gathered pixels of a row (at NDC ``yn``; their columns ``columns``) lit at
     once (every loop vectorized, whatever the runs they came from): ``rgba`` + each
-    light's Lambert term, then, unless ``ray`` is None, each light's Blinn-Phong term (the
-    view vector from the pixel's column, ``ray_view``), into ``lit`` (3, >= n) (red,
+    light's Lambert term, then, unless ``ray`` and ``eye`` are None, each light's
+    Blinn-Phong term (the view vector from the pixel's column, ``ray_view``, or from the
+    gathered position, ``view_vector``), into ``lit`` (3, >= n) (red,
     green, blue rows: unit-stride loops vectorize, interleaved ones did not). The same
     operations in the same order as ``lambert_span`` and ``blinn_run`` (bit-identical);
     ``attr`` is overwritten."""
@@ -694,41 +731,63 @@ def light_gathered(attr, columns, n, sx, yn, dir_lights, rgba, ray, shininess, w
             red[i] += ndotl * kr
             green[i] += ndotl * kg
             blue[i] += ndotl * kb
+    vx, vy, vz = attr[4, :n], attr[5, :n], attr[6, :n]
     if ray is not None:
-        vx, vy, vz = attr[4, :n], attr[5, :n], attr[6, :n]
         gx, hx, ry = ray[0], ray[1], ray[2] * yn + ray[3]
-        for i in range(n):              # unit normals and view vectors, once for all lights
+        for i in range(n):              # unit view vectors, once for all lights
             ux, uy, uz = ray_view(gx, hx, ry, (columns[i] + 0.5) * sx - 1.0)
             vx[i] = ux
             vy[i] = uy
             vz[i] = uz
-            nx[i] *= scale[i]
-            ny[i] *= scale[i]
-            nz[i] *= scale[i]
-        for k in range(dir_lights.shape[0]):
-            lx, ly, lz = dir_lights[k, 0], dir_lights[k, 1], dir_lights[k, 2]
-            for i in range(n):
-                spec[i] = blinn_cosine(nx[i], ny[i], nz[i], vx[i], vy[i], vz[i], lx, ly, lz)
-            specular_power(spec, n, shininess, whole)
-            sr, sg, sb = dir_lights[k, 6], dir_lights[k, 7], dir_lights[k, 8]
-            for i in range(n):
-                red[i] += spec[i] * sr
-                green[i] += spec[i] * sg
-                blue[i] += spec[i] * sb
+        gathered_specular(attr, n, dir_lights, shininess, whole, lit)
+    elif eye is not None:
+        for i in range(n):
+            ux, uy, uz = view_vector(vx[i], vy[i], vz[i], total[i])
+            vx[i] = ux
+            vy[i] = uy
+            vz[i] = uz
+        gathered_specular(attr, n, dir_lights, shininess, whole, lit)
+
+
+@inline_kernel
+def gathered_specular(attr, n, dir_lights, shininess, whole, lit):
+    """``light_gathered``'s Blinn-Phong terms, added to ``lit``: the ``n`` gathered normals
+    made unit once for all lights, then per light the cosines with the unit view vectors
+    ``attr[4:7]``, their power and Ks·I."""
+    nx, ny, nz = attr[0, :n], attr[1, :n], attr[2, :n]
+    vx, vy, vz = attr[4, :n], attr[5, :n], attr[6, :n]
+    scale, spec = attr[7, :n], attr[8, :n]
+    red, green, blue = lit[0, :n], lit[1, :n], lit[2, :n]
+    for i in range(n):
+        nx[i] *= scale[i]
+        ny[i] *= scale[i]
+        nz[i] *= scale[i]
+    for k in range(dir_lights.shape[0]):
+        lx, ly, lz = dir_lights[k, 0], dir_lights[k, 1], dir_lights[k, 2]
+        for i in range(n):
+            spec[i] = blinn_cosine(nx[i], ny[i], nz[i], vx[i], vy[i], vz[i], lx, ly, lz)
+        specular_power(spec, n, shininess, whole)
+        sr, sg, sb = dir_lights[k, 6], dir_lights[k, 7], dir_lights[k, 8]
+        for i in range(n):
+            red[i] += spec[i] * sr
+            green[i] += spec[i] * sg
+            blue[i] += spec[i] * sb
 
 
 @fragment_kernel
 def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, normals, ray,
-                           dir_lights, rgba, shininess, whole, color, runs, planes, attr, lit,
-                           columns):
+                           eye, dir_lights, rgba, shininess, whole, color, runs, planes, attr,
+                           lit, columns):
     """One-sided Phong shading with only directional lights and material colours (OpenGL
     2.1 §2.14.1), rows ``row_min..row_max``: ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the
-    interpolated normal renormalized, plus, when ``ray`` is not None, each light's
-    Blinn-Phong term. ``ray`` (4,) (gx, hx, gy, hy) gives a perspective projection's pixel
-    rays: the view vector at NDC (xn, yn) is (gx·xn + hx, gy·yn + hy, 1) normalized
-    (``ray_view``), so no eye-space position is interpolated. ``ray`` None or not are two
-    compiled versions: Numba prunes the ``ray is None`` branches as it compiles, so the
-    Lambert one holds no specular code (a third less to compile). ``dir_lights`` (L, 6),
+    interpolated normal renormalized, plus, when ``ray`` or ``eye`` is not None, each
+    light's Blinn-Phong term. ``ray`` (4,) (gx, hx, gy, hy) gives a perspective
+    projection's pixel rays: the view vector at NDC (xn, yn) is (gx·xn + hx, gy·yn + hy, 1)
+    normalized (``ray_view``), so no eye-space position is interpolated. For other
+    projections ``eye``, the eye-space vertices, gives it (their planes, interpolated per
+    pixel: ``view_vector``). Each combination (both None: Lambert; ``ray``; ``eye``) is
+    its own compiled version: Numba prunes the ``is None`` branches as it compiles, so
+    the Lambert one holds no specular code (a third less to compile). ``dir_lights`` (L, 6),
     or (L, 9) with a specular: unit direction towards the light, Kd·I, Ks·I; ``rgba`` (4,) the emission + ambient term and the alpha; ``shininess`` the
     exponent, ``whole`` it as an integer when it is one below 256 (else −1).
 
@@ -757,28 +816,28 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
             end = run_end(row_ids, c)
             if f >= 0:
                 p = planes[cur, n_runs]
-                k = cached_planes(faces, clip, normals, f, c, runs[1 - cur], n_prev, k,
+                k = cached_planes(faces, clip, normals, eye, f, c, runs[1 - cur], n_prev, k,
                                   planes[1 - cur], p)
                 this[0, n_runs] = f
                 this[1, n_runs] = end
                 if end - c >= LONG_RUN:
                     lambert_span(row_color, c, end, sx, yn, p, dir_lights, rgba)
-                    if ray is not None:
+                    if ray is not None or eye is not None:
                         for i in range(dir_lights.shape[0]):
                             blinn_run(row_color, c, end, sx, yn, p, ray, dir_lights[i, 0],
                                       dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6],
                                       dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
                                       attr[8])
                 else:
-                    gather_run(p, c, end, sx, yn, attr, columns, gathered)
+                    gather_run(p, c, end, sx, yn, eye, attr, columns, gathered)
                     gathered += end - c
                 n_runs += 1
             c = end
         n_prev = n_runs
         if gathered == 0:
             continue
-        light_gathered(attr, columns, gathered, sx, yn, dir_lights, rgba, ray, shininess,
-                       whole, lit)
+        light_gathered(attr, columns, gathered, sx, yn, dir_lights, rgba, ray, eye,
+                       shininess, whole, lit)
         red, green, blue = lit[0], lit[1], lit[2]
         for i in range(gathered):
             q = 4 * columns[i]
