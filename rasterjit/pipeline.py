@@ -300,9 +300,10 @@ def _perspective_rays(projection):
     and y have no other terms than x, z and y, z (``perspective`` and ``frustum`` make
     them): the eye-space points seen through NDC (xn, yn) are t·(−(gx·xn + hx),
     −(gy·yn + hy), −1), t > 0, so the view vector there is (gx·xn + hx, gy·yn + hy, 1)
-    normalized, whatever the surface (``shade.ray_view``). From xn = (P00·x + P02·z) / (P32·z):
-    gx = P32 / P00, hx = −P02 / P00, and likewise in y. None for any other projection
-    (orthographic ones among them: their view vector depends on depth)."""
+    normalized, whatever the surface (``shade.ray_view``). From
+    xn = (P00·x + P02·z) / (P32·z): gx = P32 / P00, hx = −P02 / P00, and likewise in y.
+    None for any other projection (orthographic ones among them: their view vector
+    depends on depth, so the Blinn-Phong kernel interpolates eye-space positions)."""
     p = projection
     if (p[3, 0] == 0.0 and p[3, 1] == 0.0 and p[3, 3] == 0.0 and p[3, 2] < 0.0
             and p[0, 1] == 0.0 and p[0, 3] == 0.0 and p[1, 0] == 0.0 and p[1, 3] == 0.0
@@ -507,8 +508,8 @@ class _DrawState:
             # Lambert: both None; Blinn-Phong: the pixel rays, or the eye-space vertices
             ray = self.view_ray if variant == BLINN else None
             eye = self.eye if variant == BLINN and ray is None else None
-            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, ray, eye,
-                                             self.dir_lights, self.rgba, self.material[10],
+            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, ray,
+                                             eye, self.dir_lights, self.rgba, self.material[10],
                                              self.whole_shininess, color)
         elif variant == PHONG_RUNS:
             parallel.shade_stage_phong_runs(ids, width, height, faces, clip, self.eye, normals,

@@ -381,8 +381,9 @@ def _sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, out):
 def test_sample_span_is_sample_at_pixel_by_pixel(filter, wrap):
     """sample_span's fast path (in-range spans; texels kept when neighbouring samples share
     their 2x2 block or slide one column) and its general path give exactly sample_at's value
-    at every pixel (sample_each: one sample_at a pixel): magnified (0.1 to 1 texel a pixel: repeats and slides), minified (jumps of
-    several texels), perspective (S varies along the span) and spans crossing the edges."""
+    at every pixel (sample_each: one sample_at a pixel): magnified (0.1 to 1 texel a pixel:
+    repeats and slides), minified (jumps of several texels), perspective (S varies along
+    the span) and spans crossing the edges."""
     tex = Texture(random_image(48, 64, seed=21), filter, wrap)
     texels, table, *codes = tex.packed()
     codes = np.array([1, 0, *codes], np.int64)

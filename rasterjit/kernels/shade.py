@@ -49,9 +49,8 @@ LAMBERT = 6
 LAMBERT_TEXTURED = 7        # LAMBERT with a "modulate" texture (deferred draws)
 PHONG_RUNS = 8              # Phong without vertex colours: the general lighting per pixel,
                             # the normal and position from attribute planes set up per run
-BLINN = 9                   # LAMBERT with a Blinn-Phong specular (directional lights and
-                            # a perspective projection, whose pixel rays give the view
-                            # vector); both run shade_rows_directional
+BLINN = 9                   # LAMBERT with a Blinn-Phong specular (directional lights only);
+                            # both run shade_rows_directional
 # reflectance models (``material[15]``), read once per lit point: the branches are uniform
 # over a draw
 REFLECTANCE_MODELS = ("blinn-phong", "phong", "oren-nayar", "cook-torrance")
@@ -603,8 +602,9 @@ def blinn_run(row_color, c0, c1, sx, yn, planes, ray, lx, ly, lz, sr, sg, sb, sh
               whole, spec):
     """Blinn-Phong specular of one directional light over the run ``c0..c1-1`` of one face
     (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``, or when it is
-    None from the position planes, ``view_vector``), added to the colour there: the cosines in a straight-line loop (vectorized), then their power
-    (``specular_power``) times Ks·I; ``spec`` (>= run length) is scratch."""
+    None from the position planes, ``view_vector``), added to the colour there: the
+    cosines in a straight-line loop (vectorized), then their power (``specular_power``)
+    times Ks·I; ``spec`` (>= run length) is scratch."""
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
     az, bz = planes[6], planes[7] * yn + planes[8]
@@ -710,10 +710,10 @@ def light_gathered(attr, columns, n, sx, yn, dir_lights, rgba, ray, eye, shinine
     once (every loop vectorized, whatever the runs they came from): ``rgba`` + each
     light's Lambert term, then, unless ``ray`` and ``eye`` are None, each light's
     Blinn-Phong term (the view vector from the pixel's column, ``ray_view``, or from the
-    gathered position, ``view_vector``), into ``lit`` (3, >= n) (red,
-    green, blue rows: unit-stride loops vectorize, interleaved ones did not). The same
-    operations in the same order as ``lambert_span`` and ``blinn_run`` (bit-identical);
-    ``attr`` is overwritten."""
+    gathered position, ``view_vector``), into ``lit`` (3, >= n) (red, green, blue rows:
+    unit-stride loops vectorize, interleaved ones did not). The same operations in the
+    same order as ``lambert_span`` and ``blinn_run`` (bit-identical); ``attr`` is
+    overwritten."""
     nx, ny, nz, total = attr[0, :n], attr[1, :n], attr[2, :n], attr[3, :n]
     scale, spec = attr[7, :n], attr[8, :n]
     red, green, blue = lit[0, :n], lit[1, :n], lit[2, :n]
@@ -787,9 +787,10 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
     projections ``eye``, the eye-space vertices, gives it (their planes, interpolated per
     pixel: ``view_vector``). Each combination (both None: Lambert; ``ray``; ``eye``) is
     its own compiled version: Numba prunes the ``is None`` branches as it compiles, so
-    the Lambert one holds no specular code (a third less to compile). ``dir_lights`` (L, 6),
-    or (L, 9) with a specular: unit direction towards the light, Kd·I, Ks·I; ``rgba`` (4,) the emission + ambient term and the alpha; ``shininess`` the
-    exponent, ``whole`` it as an integer when it is one below 256 (else −1).
+    the Lambert one holds no specular code (a third less to compile). ``dir_lights``
+    (L, 6), or (L, 9) with a specular: unit direction towards the light, Kd·I, Ks·I;
+    ``rgba`` (4,) the emission + ambient term and the alpha; ``shininess`` the exponent,
+    ``whole`` it as an integer when it is one below 256 (else −1).
 
     Each run of one face's pixels in a row gets its planes (``cached_planes``). A long run
     is lit on its own (``lambert_span``, ``blinn_run``: vectorized along the run). The

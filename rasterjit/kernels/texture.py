@@ -388,9 +388,9 @@ def sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, taps, 
     """The texture's rgba at the centres of pixels ``c0 .. c0 + n − 1`` (n <= SPAN) of
     the row at NDC ``yn`` into ``out[:, :n]`` ((4, SPAN) float64: channel, then sample),
     exactly as :func:`sample_at` at xn = (c + 0.5)·``sx`` − 1 gives them; ``taps``
-    (4, SPAN) int64 (two rows used) and ``tap_w`` (4, SPAN) float64 are scratch, laid out tap first so
-    that consecutive samples' values are adjacent (unit-stride stores, which LLVM
-    vectorizes; with (SPAN, 4) rows the loop ran 1.5x slower).
+    (4, SPAN) int64 (two rows used) and ``tap_w`` (4, SPAN) float64 are scratch, laid out
+    tap first so that consecutive samples' values are adjacent (unit-stride stores, which
+    LLVM vectorizes; with (SPAN, 4) rows the loop ran 1.5x slower).
 
     Nearest and bilinear spans whose taps all lie inside the texture (:func:`span_inside`,
     most spans of a magnified or mildly minified texture) run in two loops: texel offsets
