@@ -598,20 +598,22 @@ def specular_power(spec, n, shininess, whole):
 
 
 @inline_kernel
-def blinn_run(row_color, c0, c1, sx, yn, planes, ray, lx, ly, lz, sr, sg, sb, shininess,
-              whole, spec):
+def blinn_run(row_color, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, sb,
+              shininess, whole, spec):
     """Blinn-Phong specular of one directional light over the run ``c0..c1-1`` of one face
-    (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``, or when it is
-    None from the position planes, ``view_vector``), added to the colour there: the
-    cosines in a straight-line loop (vectorized), then their power (``specular_power``)
-    times Ks·I; ``spec`` (>= run length) is scratch."""
+    (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``, or when
+    ``eye`` is not None from the position planes, ``view_vector``; one of them is None),
+    added to the colour there: the cosines in a straight-line loop (vectorized), then
+    their power (``specular_power``) times Ks·I; ``spec`` (>= run length) is scratch.
+    Each branch tests the argument that is None in the other version: Numba prunes a
+    branch on a None argument, not on an array one."""
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
     az, bz = planes[6], planes[7] * yn + planes[8]
     at, bt = planes[9], planes[10] * yn + planes[11]
     if ray is not None:
         gx, hx, ry = ray[0], ray[1], ray[2] * yn + ray[3]
-    else:
+    if eye is not None:
         pxa, pxb = planes[12], planes[13] * yn + planes[14]
         pya, pyb = planes[15], planes[16] * yn + planes[17]
         pza, pzb = planes[18], planes[19] * yn + planes[20]
@@ -622,7 +624,7 @@ def blinn_run(row_color, c0, c1, sx, yn, planes, ray, lx, ly, lz, sr, sg, sb, sh
         scale = normal_scale(nx, ny, nz, total)
         if ray is not None:
             vx, vy, vz = ray_view(gx, hx, ry, xn)
-        else:
+        if eye is not None:
             vx, vy, vz = view_vector(pxa * xn + pxb, pya * xn + pyb, pza * xn + pzb, total)
         spec[i] = blinn_cosine(nx * scale, ny * scale, nz * scale, vx, vy, vz, lx, ly, lz)
     specular_power(spec, n, shininess, whole)
@@ -740,7 +742,7 @@ def light_gathered(attr, columns, n, sx, yn, dir_lights, rgba, ray, eye, shinine
             vy[i] = uy
             vz[i] = uz
         gathered_specular(attr, n, dir_lights, shininess, whole, lit)
-    elif eye is not None:
+    if eye is not None:
         for i in range(n):
             ux, uy, uz = view_vector(vx[i], vy[i], vz[i], total[i])
             vx[i] = ux
@@ -825,7 +827,7 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
                     lambert_span(row_color, c, end, sx, yn, p, dir_lights, rgba)
                     if ray is not None or eye is not None:
                         for i in range(dir_lights.shape[0]):
-                            blinn_run(row_color, c, end, sx, yn, p, ray, dir_lights[i, 0],
+                            blinn_run(row_color, c, end, sx, yn, p, ray, eye, dir_lights[i, 0],
                                       dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6],
                                       dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
                                       attr[8])
