@@ -367,7 +367,8 @@ class _DrawState:
         self.win_xy = self._buffer("win_xy", (n, 2), np.int32)
         self.win_z = self._buffer("win_z", n)
         use_normals = self.mode in (GOURAUD, PHONG)
-        # eye-space positions: for the view vector and point lights (not unlit or Lambert)
+        # eye-space positions: for the view vector and point lights (not unlit, Lambert,
+        # or Blinn-Phong under a perspective, which takes the view vector from pixel rays)
         use_eye = (self.variant in (FLAT, GOURAUD, PHONG, PHONG_RUNS)
                    or (self.variant == BLINN and self.view_ray is None))
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)

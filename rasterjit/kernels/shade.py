@@ -638,8 +638,10 @@ def blinn_run(row_color, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, s
 RUN_WINDOW = 3      # how many of the previous row's runs, from a run's column on, it
                     # searches for its face (a wider window finds almost nothing more)
 LONG_RUN = 8        # runs at least this long are lit on their own, vectorized along the run
-N_PLANES = 21       # per run: face_planes3 of the normals (12), of the eye positions (9)
-ATTR_ROWS = 9       # per gathered pixel: normal, weight sum, view vector, normal scale, specular
+N_PLANES = 21       # per run: face_planes3 of the normals (12), of the eye positions (9,
+                    # the eye version only)
+ATTR_ROWS = 9       # per gathered pixel: normal, weight sum, position (eye version) then
+                    # view vector, normal scale, specular
 
 
 @inline_kernel
@@ -788,8 +790,9 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
     normalized (``ray_view``), so no eye-space position is interpolated. For other
     projections ``eye``, the eye-space vertices, gives it (their planes, interpolated per
     pixel: ``view_vector``). Each combination (both None: Lambert; ``ray``; ``eye``) is
-    its own compiled version: Numba prunes the ``is None`` branches as it compiles, so
-    the Lambert one holds no specular code (a third less to compile). ``dir_lights``
+    its own compiled version (never both set: the specular would be added twice): Numba
+    prunes the ``is None`` branches as it compiles, so the Lambert one holds no specular
+    code (a third less to compile). ``dir_lights``
     (L, 6), or (L, 9) with a specular: unit direction towards the light, Kd·I, Ks·I;
     ``rgba`` (4,) the emission + ambient term and the alpha; ``shininess`` the exponent,
     ``whole`` it as an integer when it is one below 256 (else −1).

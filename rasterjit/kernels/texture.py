@@ -10,7 +10,7 @@ once per texture, in NumPy), nor how shading combines the colour with lighting (
 ``sample`` (and ``sample_at``, which interpolates uv and the level of detail first) is the
 one sampler, an ``inline_kernel`` helper returning an (r, g, b, a) tuple of float64 for
 every filter; ``sample_span`` samples a span of pixels of one row of a triangle with the
-same results, for the shading loops (its in-range bilinear case vectorizes);
+same results, for the shading loops (its in-range offsets and weights vectorize);
 ``sample_many`` is a batch driver for tests and benchmarks. Its cost is kept down by (measured, see
 benchmarks/RESULTS.md): no per-filter branches around inlined array arguments (each such
 branch made Numba keep atomic reference-count updates of the arrays, per sample),
