@@ -162,30 +162,30 @@ def bilinear_taps(offset, w, h, stride, wrap_u, wrap_v, u, v, keep, nearest):
 
 
 @inline_kernel
-def gather(texels, o00, o10, o01, o11, w00, w10, w01, w11):
-    """Σ w·texel over the four taps of ``bilinear_taps``, per channel, as float64.
-    The offsets are in range (the packed layout), so they index as unsigned integers:
-    Numba then skips the wraparound of negative indices (a compare, select and add per
-    read, 16 reads a tap set)."""
-    one, two, three = np.uint64(1), np.uint64(2), np.uint64(3)
-    p00, p10, p01, p11 = np.uint64(o00), np.uint64(o10), np.uint64(o01), np.uint64(o11)
-    r = w00 * texels[p00] + w10 * texels[p10] + w01 * texels[p01] + w11 * texels[p11]
-    g = (w00 * texels[p00 + one] + w10 * texels[p10 + one]
-         + w01 * texels[p01 + one] + w11 * texels[p11 + one])
-    b = (w00 * texels[p00 + two] + w10 * texels[p10 + two]
-         + w01 * texels[p01 + two] + w11 * texels[p11 + two])
-    a = (w00 * texels[p00 + three] + w10 * texels[p10 + three]
-         + w01 * texels[p01 + three] + w11 * texels[p11 + three])
-    return np.float64(r), np.float64(g), np.float64(b), np.float64(a)
-
-
-@inline_kernel
 def texel_at(texels, p):
-    """The RGBA texel at the in-range offset ``p`` of the packed ``texels``, as float64
-    (read by unsigned index, as in :func:`gather`)."""
+    """The RGBA texel at the in-range offset ``p`` of the packed ``texels``, as float64.
+    Offsets are in range (the packed layout), so they index as unsigned integers: Numba
+    then skips the wraparound of negative indices (a compare, select and add per read)."""
     q = np.uint64(p)
     return (np.float64(texels[q]), np.float64(texels[q + np.uint64(1)]),
             np.float64(texels[q + np.uint64(2)]), np.float64(texels[q + np.uint64(3)]))
+
+
+@inline_kernel
+def weigh_taps(t00, t10, t01, t11, w00, w10, w01, w11):
+    """Σ w·texel over four texels (rgba tuples of :func:`texel_at`), per channel, summed
+    in tap order."""
+    return (w00 * t00[0] + w10 * t10[0] + w01 * t01[0] + w11 * t11[0],
+            w00 * t00[1] + w10 * t10[1] + w01 * t01[1] + w11 * t11[1],
+            w00 * t00[2] + w10 * t10[2] + w01 * t01[2] + w11 * t11[2],
+            w00 * t00[3] + w10 * t10[3] + w01 * t01[3] + w11 * t11[3])
+
+
+@inline_kernel
+def gather(texels, o00, o10, o01, o11, w00, w10, w01, w11):
+    """Σ w·texel over the four taps of ``bilinear_taps``, per channel, as float64."""
+    return weigh_taps(texel_at(texels, o00), texel_at(texels, o10), texel_at(texels, o01),
+                      texel_at(texels, o11), w00, w10, w01, w11)
 
 
 @inline_kernel
@@ -425,7 +425,7 @@ def sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, taps, 
     # Columns i and i + 1 are 4 floats apart, so the taps are o00, o00 + 4, o01, o01 + 4.
     # Neighbouring samples of a magnified texture often have the same 2x2 texels, or the 2x2
     # one column to the right (whose left column is this one's right column): those are kept
-    # from the sample before, not read again. The sums are gather's, in its order.
+    # from the sample before, not read again; the sums are gather's (weigh_taps).
     prev = np.int64(-1)
     t00 = t10 = t01 = t11 = (0.0, 0.0, 0.0, 0.0)
     for k in range(n):
@@ -437,6 +437,6 @@ def sample_span(texels, table, tex, planes, c0, n, sx, yn, width, height, taps, 
                 t00, t01 = texel_at(texels, o00), texel_at(texels, o01)
             t10, t11 = texel_at(texels, o00 + 4), texel_at(texels, o01 + 4)
             prev = o00
-        w00, w10, w01, w11 = tap_w[0, k], tap_w[1, k], tap_w[2, k], tap_w[3, k]
-        for ch in range(4):
-            out[ch, k] = w00 * t00[ch] + w10 * t10[ch] + w01 * t01[ch] + w11 * t11[ch]
+        tr, tg, tb, ta = weigh_taps(t00, t10, t01, t11, tap_w[0, k], tap_w[1, k],
+                                    tap_w[2, k], tap_w[3, k])
+        out[0, k], out[1, k], out[2, k], out[3, k] = tr, tg, tb, ta
