@@ -1,9 +1,9 @@
 """How kernels are compiled: the one place that holds Numba's flags.
 
 Every kernel in ``rasterjit.kernels`` is decorated with :func:`kernel` (serial),
-:func:`inline_kernel` (small per-pixel helpers), :func:`fragment_kernel` (serial, without
-reference counting) or :func:`parallel_kernel` (``prange`` drivers). Nothing else in the package calls
-``numba.njit`` directly, so the flags below are the whole story:
+:func:`inline_kernel` (small per-pixel helpers) or :func:`fragment_kernel` (serial, without
+reference counting). Nothing else in the package calls ``numba.njit`` directly, so the
+flags below are the whole story:
 
 * ``cache=True``: compiled machine code is kept on disk next to the module, so a
   second process pays only the load, not the compile.
@@ -16,12 +16,16 @@ Numba checks a cached kernel against its own source file only, not against the k
 calls in sibling modules, so editing ``clip.py`` would leave ``parallel.py``'s cached code
 stale. :func:`drop_stale_cache` closes that gap: it stamps the cache folder with a hash of
 every kernel source and deletes rasterjit's cached kernels when the hash changes.
+
+Threads: no kernel uses ``prange``. :func:`run_workers` runs one serial worker kernel
+(``kernels/parallel.py``) on each of T threads at once, the caller's and a pool's; the
+kernels release the GIL. ``default_threads`` is T when a caller does not choose.
 """
-import contextlib
 import glob
 import hashlib
 import os
 import threading
+from concurrent.futures import ThreadPoolExecutor, wait
 
 import numba
 from numba import njit
@@ -53,11 +57,6 @@ def fragment_kernel(fn):
     fragment path: most of a blended fragment's time). Such a kernel must not allocate
     (Numba refuses to compile one that does); its scratch comes from its caller."""
     return njit(_nrt=False, **JIT_FLAGS)(fn)
-
-
-def parallel_kernel(fn):
-    """Compile ``fn`` as a parallel (``prange``) kernel with the project's flags."""
-    return njit(parallel=True, **JIT_FLAGS)(fn)
 
 
 KERNEL_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "kernels")
@@ -105,34 +104,52 @@ def drop_stale_cache():
 drop_stale_cache()
 
 
-_WORKQUEUE_LOCK = threading.Lock()
+def default_threads():
+    """How many threads a draw uses when not told: Numba's setting for the calling thread
+    (``NUMBA_NUM_THREADS`` unless changed with ``numba.set_num_threads``). Asking Numba
+    starts its threading layer (4 ms, and its threads); before anything has started it,
+    nothing can have changed the setting, so the configured count is the answer."""
+    from numba.np.ufunc import parallel as numba_parallel
+    if not getattr(numba_parallel, "_is_initialized", True):
+        return numba.config.NUMBA_NUM_THREADS
+    return numba.get_num_threads()
 
 
-@contextlib.contextmanager
-def thread_count(n):
-    """Run the parallel kernels called inside on ``n`` threads (None: Numba's current
-    setting, ``NUMBA_NUM_THREADS`` unless changed). Numba's setting is per Python thread, so
-    this does not affect other threads; it is restored on leaving."""
-    if n is None:
-        yield
-        return
-    before = numba.get_num_threads()
-    numba.set_num_threads(n)
+class _Workers:
+    """The process's worker threads: a thread pool of ``NUMBA_NUM_THREADS - 1`` threads,
+    made on first use and made again in a child process after ``fork`` (a forked pool has
+    no threads behind it)."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._pool = None
+        self._pid = None
+
+    def pool(self):
+        with self._lock:
+            if self._pool is None or self._pid != os.getpid():
+                self._pool = ThreadPoolExecutor(
+                    max(1, numba.config.NUMBA_NUM_THREADS - 1), "rasterjit-worker")
+                self._pid = os.getpid()
+            return self._pool
+
+
+_WORKERS = _Workers()
+
+
+def run_workers(worker, n_workers, *args):
+    """Run the serial kernel ``worker(t, n_workers, *args)`` for t = 0 .. n_workers - 1 at
+    once, t = 0 on the calling thread and the others on the worker pool; returns their
+    results in order of t. Kernels release the GIL, so the calls run in parallel; each
+    worker writes only its own regions of the outputs (``kernels/parallel.py``), so the
+    result does not depend on how the calls overlap. All calls have finished when this
+    returns, also when one raised (its exception is re-raised)."""
+    if n_workers == 1:
+        return [worker(0, 1, *args)]
+    futures = [_WORKERS.pool().submit(worker, t, n_workers, *args)
+               for t in range(1, n_workers)]
     try:
-        yield
+        first = worker(0, n_workers, *args)
     finally:
-        numba.set_num_threads(before)
-
-
-def parallel_section():
-    """A context for calling parallel kernels from any Python thread.
-
-    Numba's OpenMP and TBB threading layers accept concurrent parallel calls; its fallback
-    "workqueue" layer does not (it aborts), so there the calls are serialized with a lock.
-    Before the first parallel call the layer is unknown and the lock is taken to be safe.
-    """
-    try:
-        layer = numba.threading_layer()
-    except ValueError:
-        layer = "workqueue"
-    return _WORKQUEUE_LOCK if layer == "workqueue" else contextlib.nullcontext()
+        wait(futures)
+    return [first] + [f.result() for f in futures]

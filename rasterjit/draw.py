@@ -9,10 +9,9 @@ centre at (c + 0.5, r + 0.5) for the functions that take float coordinates, whil
 integer line functions address pixels (x, y) = (column, row) directly.
 """
 import numpy as np
-from numba import get_num_threads as _get_num_threads
 
 from . import _validate as v
-from ._jit import parallel_section
+from ._jit import default_threads, run_workers
 from .errors import InputError, InputTypeError
 from .kernels import flood as _flood
 from .kernels import interp as _interp
@@ -60,8 +59,9 @@ def lines(image, segments, color):
     if segs.ndim != 2 or segs.shape[1] != 4:
         raise InputError(f"segments must have shape (N, 4), got {segs.shape}")
     colors = v.color_values(color, work.shape[2], work.dtype, rows=segs.shape[0])
-    with parallel_section():
-        count = _parallel.draw_segments_banded(work, segs, colors, 2 * _get_num_threads())
+    threads = default_threads()
+    count = sum(run_workers(_parallel.draw_segments_worker, threads, work, segs, colors,
+                            2 * threads))
     v.image_commit(work, original)
     return int(count)
 

@@ -11,7 +11,7 @@ import io
 import numpy as np
 
 from . import _validate as v
-from ._jit import parallel_section
+from ._jit import default_threads, run_workers
 from .kernels.parallel import clear_stage
 from .errors import InputError, InputTypeError
 from .io.images import save_image, srgb_encode, to_uint8
@@ -43,14 +43,15 @@ class Framebuffer:
         self.depth = np.empty((self.height, self.width), np.float32)
         self.clear()
 
-    def clear(self, color=True, depth=True):
-        """Reset colour to the background and depth to 1.0 (in parallel: a NumPy fill of a
-        1080p frame takes a single thread 12 ms and more)."""
+    def clear(self, color=True, depth=True, threads=None):
+        """Reset colour to the background and depth to 1.0, on ``threads`` threads (None:
+        ``_jit.default_threads()``; a NumPy fill of a 1080p frame takes a single thread
+        12 ms and more)."""
         empty = np.zeros(0, np.float32)
-        with parallel_section():
-            clear_stage(self.color.reshape(-1) if color else empty,
-                        background_rgba(self.background),
-                        self.depth.reshape(-1) if depth else empty, np.float32(1.0), 16)
+        run_workers(clear_stage, threads or default_threads(),
+                    self.color.reshape(-1) if color else empty,
+                    background_rgba(self.background),
+                    self.depth.reshape(-1) if depth else empty, np.float32(1.0), 16)
 
     def to_array(self, alpha=False, srgb=False):
         """(H, W, 3) uint8, or (H, W, 4) with ``alpha=True`` (straight alpha, never encoded).

@@ -2,7 +2,8 @@
 
 Owns ``Pipeline``: the camera (view, projection), lights, raster state (culling, depth test)
 and the framebuffer, and the order of the stages of a draw. It never loops over vertices,
-triangles or pixels; every stage is one call into ``kernels/parallel.py``:
+triangles or pixels; every stage runs one worker kernel of ``kernels/parallel.py`` on each
+of the draw's threads (``_jit.run_workers``):
 
     vertex -> setup (clip, divide, viewport, snap, cull) -> bin -> raster (depth, ids) -> shade
 
@@ -15,15 +16,14 @@ import time
 
 import numpy as np
 import numba
-from numba import get_num_threads
 
 from . import _validate as v
 from . import transforms
-from ._jit import parallel_section, thread_count
+from ._jit import default_threads, run_workers
 from .errors import InputError, InputTypeError
 from .framebuffer import Framebuffer
 from .kernels import parallel
-from .kernels.bin import BAND_ROWS
+from .kernels.bin import BAND_ROWS, bin_offsets
 from .kernels.blend import BLEND_MODES, BLEND_NONE
 from .kernels.fragment import MODULATE, TEXTURE_MODES
 from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD
@@ -146,8 +146,7 @@ class Pipeline:
     # --- output -------------------------------------------------------------------------
     def clear(self, color=True, depth=True):
         """Reset the colour buffer to the background and the depth buffer to 1.0."""
-        with thread_count(self.threads):
-            self.framebuffer.clear(color, depth)
+        self.framebuffer.clear(color, depth, self.threads)
 
     def to_array(self, alpha=False, srgb=False):
         """(H, W, 3) uint8 (or (H, W, 4) with ``alpha=True``, straight alpha):
@@ -204,28 +203,26 @@ class Pipeline:
         clock = _StageClock()
         passed = 0
         n_records = 0
-        with parallel_section(), thread_count(self.threads):
-            frame.vertex_stage()
-            clock.lap("vertex")
-            n_batches = (1 if mesh.n_faces <= _ONE_BATCH_MAX
-                         else -(-mesh.n_faces // _BATCH_FACES))
-            for batch in range(n_batches):                      # in submission order
-                f0 = batch * mesh.n_faces // n_batches
-                frame.setup_stage(f0, (batch + 1) * mesh.n_faces // n_batches)
-                n_records += frame.n_records
-                clock.lap("setup")
-                frame.bin_stage()
-                clock.lap("bin")
-                if frame.forward:
-                    passed += frame.forward_stage()
-                    clock.lap("raster+shade")
-                else:
-                    passed += frame.raster_stage(bool(depth_write), batch == 0,
-                                                 batch == n_batches - 1)
-                    clock.lap("raster")
-            if not frame.forward:
-                frame.shade_stage()
-                clock.lap("shade")
+        frame.vertex_stage()
+        clock.lap("vertex")
+        n_batches = 1 if mesh.n_faces <= _ONE_BATCH_MAX else -(-mesh.n_faces // _BATCH_FACES)
+        for batch in range(n_batches):                          # in submission order
+            f0 = batch * mesh.n_faces // n_batches
+            frame.setup_stage(f0, (batch + 1) * mesh.n_faces // n_batches)
+            n_records += frame.n_records
+            clock.lap("setup")
+            frame.bin_stage()
+            clock.lap("bin")
+            if frame.forward:
+                passed += frame.forward_stage()
+                clock.lap("raster+shade")
+            else:
+                passed += frame.raster_stage(bool(depth_write), batch == 0,
+                                             batch == n_batches - 1)
+                clock.lap("raster")
+        if not frame.forward:
+            frame.shade_stage()
+            clock.lap("shade")
         self.stats = {"triangles": n_records, "fragments": int(passed), "ms": clock.ms}
         return int(passed)
 
@@ -341,8 +338,13 @@ class _DrawState:
         # the light model the kernels read: scene ambient rgb, then two-sided 0/1
         self.light_model = np.append(self.ambient[:3], 1.0 if two_sided else 0.0)
         self.guard = guard_band(self.width, self.height)
-        self.threads = pipe.threads or get_num_threads()
+        self.threads = pipe.threads or default_threads()
         self.chunks = 4 * self.threads
+
+    def run(self, worker, *args):
+        """``worker`` (a kernel of ``kernels/parallel.py``) on this draw's threads; returns
+        the sum of the workers' counts."""
+        return sum(run_workers(worker, self.threads, *args))
 
     def _buffer(self, name, shape, dtype=np.float64):
         """An uninitialized C-contiguous array of ``shape`` and ``dtype``: a view of the
@@ -374,24 +376,24 @@ class _DrawState:
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)
         self.eye = self._buffer("eye", (n if use_eye else 0, 3))
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3))
-        parallel.vertex_stage(self.mesh.vertices, self.mvp, self.mv, self.guard, self.width,
-                              self.height, normals, self.nmat, self.clip, self.codes,
-                              self.win_xy, self.win_z, self.eye, self.eye_normals, self.chunks)
+        self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
+                 self.width, self.height, normals, self.nmat, self.clip, self.codes, self.win_xy,
+                 self.win_z, self.eye, self.eye_normals, self.chunks)
         self.colors = self.mesh.colors if self.mesh.colors is not None else np.zeros((0, 4), np.float32)
         self.vertex_rgba = np.zeros((0, 4))
         self.vertex_rest = np.zeros((0, 4))
         if self.mode == GOURAUD:
             self.vertex_rgba = self._buffer("vertex_rgba", (n, 4))
-            parallel.lighting_stage(self.eye, self.eye_normals, self.colors,
-                                    self.mesh.colors is not None, self.material, self.lights,
-                                    self.light_model, self.vertex_rgba, self.chunks)
+            self.run(parallel.lighting_stage, self.eye, self.eye_normals, self.colors,
+                     self.mesh.colors is not None, self.material, self.lights,
+                     self.light_model, self.vertex_rgba, self.chunks)
             if self.tex[0] != 0:         # lit without the diffuse colour (kernels/fragment.py)
                 black = self.material.copy()
                 black[3:6] = 0.0
                 self.vertex_rest = self._buffer("vertex_rest", (n, 4))
-                parallel.lighting_stage(self.eye, self.eye_normals, self.colors, False, black,
-                                        self.lights, self.light_model, self.vertex_rest,
-                                        self.chunks)
+                self.run(parallel.lighting_stage, self.eye, self.eye_normals, self.colors,
+                         False, black, self.lights, self.light_model, self.vertex_rest,
+                         self.chunks)
 
     def setup_stage(self, f0, f1):
         """Set up faces ``f0..f1-1`` (a batch: the records hold one batch at a time)."""
@@ -402,8 +404,9 @@ class _DrawState:
         self._records(m + 64 + m // 64)
         args = (faces, f0, self.clip, self.codes, self.guard, self.width, self.height,
                 CULL_MODES[self.pipe.cull], self.pipe.front_face == "ccw")
-        result = parallel.setup_stage(faces, f0, self.clip, self.codes, self.win_xy,
-                                      self.win_z, *args[4:], *self.records, self.counts)
+        result = np.zeros((self.chunks, 2), np.int64)
+        self.run(parallel.setup_stage, faces, f0, self.clip, self.codes, self.win_xy,
+                 self.win_z, *args[4:], *self.records, self.counts, result)
         self.n_records = int(result[:, 0].sum())     # screen triangles kept
         pieces = result[:, 1]
         n_pieces = int(pieces.sum())
@@ -411,8 +414,8 @@ class _DrawState:
             if m + n_pieces > self.rec_face.shape[0]:
                 self._records(m + n_pieces, keep=m)
             starts = m + np.concatenate([[0], np.cumsum(pieces)[:-1]]).astype(np.int64)
-            self.n_records += int(parallel.clipped_stage(*args, starts, *self.records,
-                                                         self.counts))
+            self.n_records += int(self.run(parallel.clipped_stage, *args, starts,
+                                           *self.records, self.counts))
         self.n_slots = m
 
     def _records(self, capacity, keep=0):
@@ -431,9 +434,12 @@ class _DrawState:
         self.rec_face, self.rec_fx, self.rec_fy, self.rec_z, self.rec_box = new
 
     def bin_stage(self):
-        self.items = self._buffer("items", int(self.counts.sum()), np.int32)
-        self.band_start = parallel.bin_stage(self.rec_face, self.rec_box, self.n_slots,
-                                             self.counts, self.items)
+        offsets = np.empty(self.counts.shape, np.int64)
+        self.band_start = np.empty(self.counts.shape[1] + 1, np.int64)
+        total = bin_offsets(self.counts, offsets, self.band_start)
+        self.items = self._buffer("items", total, np.int32)
+        self.run(parallel.bin_stage, self.rec_face, self.rec_box, self.n_slots, offsets,
+                 self.items)
 
     def raster_stage(self, depth_write, first, last):
         """Rasterize the batch's records (``first``, ``last``: the draw's first and last
@@ -451,21 +457,21 @@ class _DrawState:
             vis = self._buffer("vis", (rows, BAND_ROWS * self.width + VIS_PAD), np.uint64)
             bounds = self._buffer("bounds", (rows, BAND_ROWS * n_segments), np.uint64)
             if first and last:
-                return parallel.raster_stage_less(self.items, self.band_start, *self.records,
-                                                  depth.view(np.int32), self.ids, self.width,
-                                                  self.height, vis, bounds)
+                return self.run(parallel.raster_stage_less, self.items, self.band_start,
+                                *self.records, depth.view(np.int32), self.ids, self.width,
+                                self.height, vis, bounds)
             if first:
-                parallel.pack_stage(depth.view(np.int32), self.width, self.height, vis, bounds)
-            passed = parallel.raster_stage_words(self.items, self.band_start, *self.records,
-                                                 self.width, self.height, vis, bounds,
-                                                 self.threads)
+                self.run(parallel.pack_stage, depth.view(np.int32), self.width, self.height,
+                         vis, bounds)
+            passed = self.run(parallel.raster_stage_words, self.items, self.band_start,
+                              *self.records, self.width, self.height, vis, bounds)
             if last:
-                parallel.unpack_stage(vis, depth.view(np.int32), self.ids, self.width,
-                                      self.height)
+                self.run(parallel.unpack_stage, vis, depth.view(np.int32), self.ids,
+                         self.width, self.height)
             return passed
-        return parallel.raster_stage(self.items, self.band_start, *self.records, depth,
-                                     self.ids, self.width, self.height, func,
-                                     bool(depth_write), first)
+        return self.run(parallel.raster_stage, self.items, self.band_start, *self.records,
+                        depth, self.ids, self.width, self.height, func, bool(depth_write),
+                        first)
 
     def fragment_state(self, material, blend, alpha_ref, depth_write):
         """What the general fragment path needs: the texture's packed arrays and codes, the
@@ -487,9 +493,9 @@ class _DrawState:
 
     def forward_stage(self):
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
-        return parallel.forward_stage(
-            self.items, self.band_start, *self.records, self.pipe.depth.reshape(-1),
-            self.pipe.color.reshape(-1), self.width, self.height, self.state, self.alpha_ref,
+        return self.run(
+            parallel.forward_stage, self.items, self.band_start, *self.records,
+            self.pipe.depth.reshape(-1), self.pipe.color.reshape(-1), self.width, self.height, self.state, self.alpha_ref,
             self.mode, self.mesh.faces, self.clip, self.eye, normals, self.colors,
             self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
             self.material, self.lights, self.light_model, self.texels, self.table, self.tex)
@@ -501,37 +507,36 @@ class _DrawState:
         ids, width, height = self.ids, self.width, self.height
         variant = self.variant
         if variant == CONSTANT:
-            parallel.shade_stage_constant(ids, width, height, self.rgba, color)
+            self.run(parallel.shade_stage_constant, ids, width, height, self.rgba, color)
         elif variant == UNLIT_COLORS:
-            parallel.shade_stage_unlit_colors(ids, width, height, faces, clip, self.colors,
-                                              color)
+            self.run(parallel.shade_stage_unlit_colors, ids, width, height, faces, clip,
+                     self.colors, color)
         elif variant in (LAMBERT, BLINN):
             # Lambert: both None; Blinn-Phong: the pixel rays, or the eye-space vertices
             ray = self.view_ray if variant == BLINN else None
             eye = self.eye if variant == BLINN and ray is None else None
-            parallel.shade_stage_directional(ids, width, height, faces, clip, normals, ray,
-                                             eye, self.dir_lights, self.rgba, self.material[10],
-                                             self.whole_shininess, color)
+            self.run(parallel.shade_stage_directional, ids, width, height, faces, clip, normals,
+                     ray, eye, self.dir_lights, self.rgba, self.material[10],
+                     self.whole_shininess, color)
         elif variant == PHONG_RUNS:
-            parallel.shade_stage_phong_runs(ids, width, height, faces, clip, self.eye, normals,
-                                            self.material, self.lights, self.light_model,
-                                            color)
+            self.run(parallel.shade_stage_phong_runs, ids, width, height, faces, clip, self.eye,
+                     normals, self.material, self.lights, self.light_model, color)
         elif variant == LAMBERT_TEXTURED:
-            parallel.shade_stage_lambert_textured(
-                ids, width, height, faces, clip, normals, self.dir_lights, self.rgba, color,
-                self.uvs, self.lambert_rest, self.texels, self.table, self.tex)
+            self.run(
+                parallel.shade_stage_lambert_textured, ids, width, height, faces, clip, normals,
+                self.dir_lights, self.rgba, color, self.uvs, self.lambert_rest, self.texels, self.table, self.tex)
         elif self.general:
-            parallel.shade_general_stage(
-                ids, width, height, variant, faces, clip, self.eye, normals, self.colors,
-                self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
+            self.run(
+                parallel.shade_general_stage, ids, width, height, variant, faces, clip,
+                self.eye, normals, self.colors, self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
                 self.material, self.lights, self.light_model, self.texels, self.table,
                 self.tex, color)
         else:
             driver = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
                       PHONG: parallel.shade_stage_phong}[variant]
-            driver(ids, width, height, faces, clip, self.eye, normals, self.colors,
-                   self.mesh.colors is not None, self.vertex_rgba, self.material, self.lights,
-                   self.light_model, color)
+            self.run(driver, ids, width, height, faces, clip, self.eye, normals, self.colors,
+                     self.mesh.colors is not None, self.vertex_rgba, self.material,
+                     self.lights, self.light_model, color)
 
     def constant_term(self):
         """The Lambert kernels' constant rgba: emission + ambient colour · scene ambient, and

@@ -1,8 +1,10 @@
 """Several pipelines rendering at once from Python threads give the images they give alone."""
+import multiprocessing as mp
 import threading
 
 import numba
 import numpy as np
+import pytest
 
 import rasterjit as rj
 
@@ -32,7 +34,25 @@ def test_threads_render_what_serial_runs_render():
         t.start()
     for t in threads:
         t.join()
-    # OpenMP/TBB layers run the calls concurrently; the workqueue layer is serialized
-    assert numba.threading_layer() in ("omp", "tbb", "workqueue")
     for (a, la), (b, lb) in zip(serial, results):
         assert np.array_equal(a, b) and np.array_equal(la, lb) and a.any()
+
+
+def _render_in_child(seed, queue):
+    queue.put(render(seed))
+
+
+def test_a_forked_child_renders_with_its_own_workers():
+    # the worker pool's threads do not survive fork: a child that inherits a used pool
+    # must start its own instead of waiting on threads that are not there
+    if numba.config.NUMBA_NUM_THREADS < 2 or "fork" not in mp.get_all_start_methods():
+        pytest.skip("needs 2 threads and the fork start method")
+    expected = render(2)                            # the parent's pool is in use now
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_render_in_child, args=(2, queue))
+    child.start()
+    got = queue.get(timeout=120)
+    child.join(timeout=60)
+    assert child.exitcode == 0
+    assert np.array_equal(got[0], expected[0]) and np.array_equal(got[1], expected[1])

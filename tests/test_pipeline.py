@@ -425,6 +425,18 @@ def test_threads_setting_gives_the_same_image():
         pipe.threads = 1.5
 
 
+
+def spy_on_worker(monkeypatch, module, name, record):
+    """Replace the worker kernel ``module.name`` by one that passes worker 0's arguments
+    after (t, n_workers) to ``record`` (once per stage run) and then runs the kernel."""
+    worker = getattr(module, name)
+
+    def spy(t, n_workers, *args):
+        if t == 0:
+            record(args)
+        return worker(t, n_workers, *args)
+    monkeypatch.setattr(module, name, spy)
+
 @pytest.mark.parametrize("model", ["blinn-phong", "phong", "oren-nayar", "cook-torrance"])
 @pytest.mark.parametrize("two_sided", [False, True])
 def test_phong_runs_variant_matches_the_general_phong_kernel(model, two_sided, monkeypatch):
@@ -447,9 +459,7 @@ def test_phong_runs_variant_matches_the_general_phong_kernel(model, two_sided, m
                       colors=np.tile(diffuse, (cup.n_vertices, 1)))
     from rasterjit.kernels import parallel
     calls = []
-    runs = parallel.shade_stage_phong_runs
-    monkeypatch.setattr(parallel, "shade_stage_phong_runs",
-                        lambda *args: calls.append(1) or runs(*args))
+    spy_on_worker(monkeypatch, parallel, "shade_stage_phong_runs", lambda args: calls.append(1))
     images = []
     for mesh in (cup, colored):
         pipe.clear()
@@ -479,9 +489,8 @@ def test_blinn_variant_matches_the_general_phong_kernel(shininess, monkeypatch):
                       colors=np.tile(diffuse, (sphere.n_vertices, 1)))
     from rasterjit.kernels import parallel
     calls = []
-    directional = parallel.shade_stage_directional
-    monkeypatch.setattr(parallel, "shade_stage_directional",
-                        lambda *args: calls.append(args[6] is not None) or directional(*args))
+    spy_on_worker(monkeypatch, parallel, "shade_stage_directional",
+                  lambda args: calls.append(args[6] is not None))
     images = []
     for mesh in (sphere, colored):
         pipe.clear()
@@ -519,9 +528,7 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
     material = rj.Material(diffuse=(0.8, 0.5, 0.3, 0.9), ambient=0.4, emission=(0.05, 0, 0),
                            specular=0.6 if specular else 0.0, shininess=shininess)
     calls = []
-    directional = parallel.shade_stage_directional
-    monkeypatch.setattr(parallel, "shade_stage_directional",
-                        lambda *args: calls.append(args) or directional(*args))
+    spy_on_worker(monkeypatch, parallel, "shade_stage_directional", calls.append)
     pipe.draw(mesh, material=material, shading="phong")
     assert len(calls) == 1 and (calls[0][6] is not None) == specular
     ids, _, _, faces, clip, normals, ray, eye, dir_lights, rgba, _, whole, _ = calls[0]
@@ -570,9 +577,7 @@ def test_blinn_variant_view_vector_from_rays_or_positions_matches_the_general_ke
     # Phong kernel gives (vertex colours select it)
     from rasterjit.kernels import parallel
     calls = []
-    directional = parallel.shade_stage_directional
-    monkeypatch.setattr(parallel, "shade_stage_directional",
-                        lambda *args: calls.append(args) or directional(*args))
+    spy_on_worker(monkeypatch, parallel, "shade_stage_directional", calls.append)
     pipe = rj.Pipeline(120, 90)
     pipe.view = rj.look_at((0.6, 0.4, 3), (0, 0, 0), (0, 1, 0))
     pipe.lights = [rj.AmbientLight(0.1), rj.DirectionalLight((-1, -1, -1), (1, 0.9, 0.8)),
