@@ -25,7 +25,6 @@ import glob
 import hashlib
 import os
 import threading
-from concurrent.futures import ThreadPoolExecutor, wait
 
 import numba
 from numba import njit
@@ -115,23 +114,55 @@ def default_threads():
     return numba.get_num_threads()
 
 
+class _Worker:
+    """A thread that runs one job at a time: ``job`` set, then ``start`` released; ``done``
+    is released when the job has run. Plain locks: the cheapest hand-over CPython has (a
+    ThreadPoolExecutor round trip costs about twice as much on this machine)."""
+
+    def __init__(self):
+        self.start = threading.Lock()
+        self.start.acquire()
+        self.done = threading.Lock()
+        self.done.acquire()
+        self.job = None
+        self.result = self.error = None
+        threading.Thread(target=self._loop, name="rasterjit-worker", daemon=True).start()
+
+    def _loop(self):
+        while True:
+            self.start.acquire()
+            worker, args = self.job
+            self.job = None
+            try:
+                self.result, self.error = worker(*args), None
+            except BaseException as error:        # re-raised by the caller's thread
+                self.result, self.error = None, error
+            self.done.release()
+
+
 class _Workers:
-    """The process's worker threads: a thread pool of ``NUMBA_NUM_THREADS - 1`` threads,
-    made on first use and made again in a child process after ``fork`` (a forked pool has
-    no threads behind it)."""
+    """The idle worker threads of this process. A call takes the workers it needs (making
+    more when none are idle, so calls from several Python threads never wait for each
+    other) and gives them back; after ``fork`` the child starts afresh (the parent's
+    threads do not exist there)."""
 
     def __init__(self):
         self._lock = threading.Lock()
-        self._pool = None
-        self._pid = None
+        self._idle = []
+        self._pid = os.getpid()
 
-    def pool(self):
+    def take(self, n):
         with self._lock:
-            if self._pool is None or self._pid != os.getpid():
-                self._pool = ThreadPoolExecutor(
-                    max(1, numba.config.NUMBA_NUM_THREADS - 1), "rasterjit-worker")
-                self._pid = os.getpid()
-            return self._pool
+            if self._pid != os.getpid():
+                self._idle, self._pid = [], os.getpid()
+            taken = self._idle[-n:] if n else []
+            del self._idle[len(self._idle) - len(taken):]
+        return taken + [_Worker() for _ in range(n - len(taken))]
+
+    def give_back(self, workers):
+        with self._lock:
+            if self._pid == os.getpid():
+                self._idle.extend(workers)
 
 
 _WORKERS = _Workers()
@@ -139,17 +170,25 @@ _WORKERS = _Workers()
 
 def run_workers(worker, n_workers, *args):
     """Run the serial kernel ``worker(t, n_workers, *args)`` for t = 0 .. n_workers - 1 at
-    once, t = 0 on the calling thread and the others on the worker pool; returns their
+    once, t = 0 on the calling thread and the others on worker threads; returns their
     results in order of t. Kernels release the GIL, so the calls run in parallel; each
     worker writes only its own regions of the outputs (``kernels/parallel.py``), so the
     result does not depend on how the calls overlap. All calls have finished when this
-    returns, also when one raised (its exception is re-raised)."""
+    returns, also when one raised (the first exception is re-raised)."""
     if n_workers == 1:
         return [worker(0, 1, *args)]
-    futures = [_WORKERS.pool().submit(worker, t, n_workers, *args)
-               for t in range(1, n_workers)]
+    helpers = _WORKERS.take(n_workers - 1)
+    for t, helper in enumerate(helpers, 1):
+        helper.job = (worker, (t, n_workers) + args)
+        helper.start.release()
     try:
-        first = worker(0, n_workers, *args)
+        results = [worker(0, n_workers, *args)]
     finally:
-        wait(futures)
-    return [first] + [f.result() for f in futures]
+        for helper in helpers:
+            helper.done.acquire()
+        _WORKERS.give_back(helpers)
+    for helper in helpers:
+        if helper.error is not None:
+            raise helper.error
+        results.append(helper.result)
+    return results

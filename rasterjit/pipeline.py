@@ -49,6 +49,10 @@ CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
 # 46 bytes a triangle beyond the mesh).
 _ONE_BATCH_MAX = 1 << 22
 _BATCH_FACES = 1 << 20
+# The vertex, setup and bin stages give each thread at least this many vertices / faces /
+# record slots: handing work to another thread costs 30-100 us on this machine, about what
+# a thread takes for 8k vertices, 2k faces' setup or 8k slots' binning.
+_MIN_VERTICES, _MIN_FACES, _MIN_SLOTS = 8192, 2048, 8192
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
@@ -341,10 +345,14 @@ class _DrawState:
         self.threads = pipe.threads or default_threads()
         self.chunks = 4 * self.threads
 
-    def run(self, worker, *args):
-        """``worker`` (a kernel of ``kernels/parallel.py``) on this draw's threads; returns
-        the sum of the workers' counts."""
-        return sum(run_workers(worker, self.threads, *args))
+    def run(self, worker, *args, items=None):
+        """``worker`` (a kernel of ``kernels/parallel.py``) on this draw's threads, or on
+        fewer when ``items`` = (count, at least this many a thread) is given; returns the
+        sum of the workers' counts."""
+        threads = self.threads
+        if items is not None:
+            threads = max(1, min(threads, items[0] // items[1]))
+        return sum(run_workers(worker, threads, *args))
 
     def _buffer(self, name, shape, dtype=np.float64):
         """An uninitialized C-contiguous array of ``shape`` and ``dtype``: a view of the
@@ -378,22 +386,23 @@ class _DrawState:
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3))
         self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
                  self.width, self.height, normals, self.nmat, self.clip, self.codes, self.win_xy,
-                 self.win_z, self.eye, self.eye_normals, self.chunks)
-        self.colors = self.mesh.colors if self.mesh.colors is not None else np.zeros((0, 4), np.float32)
+                 self.win_z, self.eye, self.eye_normals, self.chunks, items=(n, _MIN_VERTICES))
+        self.colors = (self.mesh.colors if self.mesh.colors is not None
+                       else np.zeros((0, 4), np.float32))
         self.vertex_rgba = np.zeros((0, 4))
         self.vertex_rest = np.zeros((0, 4))
         if self.mode == GOURAUD:
             self.vertex_rgba = self._buffer("vertex_rgba", (n, 4))
             self.run(parallel.lighting_stage, self.eye, self.eye_normals, self.colors,
                      self.mesh.colors is not None, self.material, self.lights,
-                     self.light_model, self.vertex_rgba, self.chunks)
+                     self.light_model, self.vertex_rgba, self.chunks, items=(n, _MIN_VERTICES))
             if self.tex[0] != 0:         # lit without the diffuse colour (kernels/fragment.py)
                 black = self.material.copy()
                 black[3:6] = 0.0
                 self.vertex_rest = self._buffer("vertex_rest", (n, 4))
                 self.run(parallel.lighting_stage, self.eye, self.eye_normals, self.colors,
                          False, black, self.lights, self.light_model, self.vertex_rest,
-                         self.chunks)
+                         self.chunks, items=(n, _MIN_VERTICES))
 
     def setup_stage(self, f0, f1):
         """Set up faces ``f0..f1-1`` (a batch: the records hold one batch at a time)."""
@@ -406,7 +415,7 @@ class _DrawState:
                 CULL_MODES[self.pipe.cull], self.pipe.front_face == "ccw")
         result = np.zeros((self.chunks, 2), np.int64)
         self.run(parallel.setup_stage, faces, f0, self.clip, self.codes, self.win_xy,
-                 self.win_z, *args[4:], *self.records, self.counts, result)
+                 self.win_z, *args[4:], *self.records, self.counts, result, items=(m, _MIN_FACES))
         self.n_records = int(result[:, 0].sum())     # screen triangles kept
         pieces = result[:, 1]
         n_pieces = int(pieces.sum())
@@ -415,7 +424,8 @@ class _DrawState:
                 self._records(m + n_pieces, keep=m)
             starts = m + np.concatenate([[0], np.cumsum(pieces)[:-1]]).astype(np.int64)
             self.n_records += int(self.run(parallel.clipped_stage, *args, starts,
-                                           *self.records, self.counts))
+                                           *self.records, self.counts,
+                                           items=(n_pieces, _MIN_FACES)))
         self.n_slots = m
 
     def _records(self, capacity, keep=0):
@@ -439,7 +449,7 @@ class _DrawState:
         total = bin_offsets(self.counts, offsets, self.band_start)
         self.items = self._buffer("items", total, np.int32)
         self.run(parallel.bin_stage, self.rec_face, self.rec_box, self.n_slots, offsets,
-                 self.items)
+                 self.items, items=(self.n_slots, _MIN_SLOTS))
 
     def raster_stage(self, depth_write, first, last):
         """Rasterize the batch's records (``first``, ``last``: the draw's first and last
@@ -495,10 +505,11 @@ class _DrawState:
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
         return self.run(
             parallel.forward_stage, self.items, self.band_start, *self.records,
-            self.pipe.depth.reshape(-1), self.pipe.color.reshape(-1), self.width, self.height, self.state, self.alpha_ref,
-            self.mode, self.mesh.faces, self.clip, self.eye, normals, self.colors,
-            self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
-            self.material, self.lights, self.light_model, self.texels, self.table, self.tex)
+            self.pipe.depth.reshape(-1), self.pipe.color.reshape(-1), self.width, self.height,
+            self.state, self.alpha_ref, self.mode, self.mesh.faces, self.clip, self.eye, normals,
+            self.colors, self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest,
+            self.uvs, self.material, self.lights, self.light_model, self.texels, self.table,
+            self.tex)
 
     def shade_stage(self):
         """Colour the visible pixels with this draw's kernel variant (one driver each)."""
@@ -524,13 +535,14 @@ class _DrawState:
         elif variant == LAMBERT_TEXTURED:
             self.run(
                 parallel.shade_stage_lambert_textured, ids, width, height, faces, clip, normals,
-                self.dir_lights, self.rgba, color, self.uvs, self.lambert_rest, self.texels, self.table, self.tex)
+                self.dir_lights, self.rgba, color, self.uvs, self.lambert_rest, self.texels,
+                self.table, self.tex)
         elif self.general:
             self.run(
                 parallel.shade_general_stage, ids, width, height, variant, faces, clip,
-                self.eye, normals, self.colors, self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest, self.uvs,
-                self.material, self.lights, self.light_model, self.texels, self.table,
-                self.tex, color)
+                self.eye, normals, self.colors, self.mesh.colors is not None, self.vertex_rgba,
+                self.vertex_rest, self.uvs, self.material, self.lights, self.light_model,
+                self.texels, self.table, self.tex, color)
         else:
             driver = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
                       PHONG: parallel.shade_stage_phong}[variant]

@@ -44,12 +44,17 @@ Kass & Miller 1993): unknown (``NO_WORD``) after packing, the exact maximum once
 covered the whole segment, and only ever too large afterwards (words only decrease). A
 run's part in a segment whose smallest word is not below the bound cannot pass anywhere
 there and is skipped: the occluded parts of large triangles cost one compare per segment.
+
+The band kernels (``raster_band_less``, ``raster_band_generic``, ``wide_words``) are
+compiled without reference counting (``_jit.fragment_kernel``): they take a view of a row
+per row of a triangle, and with reference counting every view cost two atomic updates of
+the buffer's count (the 100k sphere's raster stage on one thread: 17.6 -> 15.3 ms).
 """
 import math
 
 import numpy as np
 
-from .._jit import inline_kernel, kernel
+from .._jit import fragment_kernel, inline_kernel, kernel
 from .interp import HALF, SUBPIXEL
 
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
@@ -228,7 +233,7 @@ def raster_band_impl(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
     return passed
 
 
-@kernel
+@fragment_kernel
 def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
                         rec_box, depth, ids, width, depth_func, depth_write, e):
     """Rasterize records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat
@@ -375,7 +380,7 @@ def run_words(row, i0, n, zrow, zx, idp1):
     return passed, top
 
 
-@kernel
+@fragment_kernel
 def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1, vis,
                width, row_min, bounds, n_segments):
     """``span_words`` for a wide triangle, segment by segment of each run, skipping the
@@ -414,7 +419,7 @@ def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
     return passed
 
 
-@kernel
+@fragment_kernel
 def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
                      rec_box, vis, width, bounds, n_segments):
     """Rasterize records ``items[i0:i1]`` into the visibility words ``vis`` of rows
