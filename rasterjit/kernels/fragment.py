@@ -25,7 +25,7 @@ texture's colour at its pixel.
 
 from .._jit import fragment_kernel, inline_kernel
 from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
-                    phong_point, run_end)
+                    phong_point, row_runs)
 from .texture import SPAN, sample_span
 
 TEXTURE_MODES = ("modulate", "replace")
@@ -116,21 +116,21 @@ def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, 
 def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, eye, normals,
                        colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                        ambient, texels, table, tex, color, adj, planes, lit, base, rgba, black,
-                       taps, tap_w, trgba):
+                       taps, tap_w, trgba, starts):
     """Deferred general shading: colour every pixel of rows ``row_min..row_max`` whose id is
     a face (>= 0) into the flat float32 ``color``, with per-face set-up once per run of
     pixels of one face and the texture sampled a span of the run at a time. ``adj``,
     ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,), ``black`` (like
-    ``material``), ``taps``, ``tap_w``, ``trgba`` (4, SPAN) are scratch."""
+    ``material``), ``taps``, ``tap_w``, ``trgba`` (4, SPAN) and ``starts`` (width + 1,)
+    int64 (``row_runs``) are scratch."""
     sx = 2.0 / width
     textured = tex[0] != 0
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
-        c = 0
-        while c < width:
+        for j in range(row_runs(row_ids, starts)):
+            c, end = starts[j], starts[j + 1]
             f = row_ids[c]
-            end = run_end(row_ids, c)
             if f >= 0:
                 general_face_setup(mode, f, faces, clip, eye, colors, has_colors, uvs,
                                    material, lights, ambient, tex, adj, planes, lit, base,
@@ -149,4 +149,3 @@ def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, 
                         p = 4 * (r * width + q0 + k)
                         for ch in range(4):
                             color[p + ch] = rgba[ch]
-            c = end

@@ -42,7 +42,7 @@ from .bin import BAND_ROWS, fill_bins
 from .clip import MAX_POLY
 from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
 from .setup import setup_clipped, setup_faces
-from .shade import (ATTR_ROWS, N_PLANES, shade_rows_constant, shade_rows_directional,
+from .shade import (ATTR_ROWS, LANES, N_PLANES, shade_rows_constant, shade_rows_directional,
                     shade_rows_flat, shade_rows_gouraud, shade_rows_phong, shade_rows_phong_runs,
                     shade_rows_unlit_colors, vertex_lighting)
 from .vertex import transform_eye, transform_normals, transform_positions
@@ -274,14 +274,16 @@ def shade_stage_directional(t, n_workers, ids, width, height, faces, clip, norma
     is not None): ``shade_rows_directional`` band by band."""
     runs = np.empty((2, 2, width), np.int64)
     planes = np.empty((2, width, N_PLANES))
-    attr = np.empty((ATTR_ROWS, width))
-    lit = np.empty((3, width), color.dtype)
+    attr = np.empty((ATTR_ROWS, width + LANES))
+    lit = np.empty((3, width + LANES), color.dtype)
     columns = np.empty(width, np.int64)
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         row_min = band * BAND_ROWS
         shade_rows_directional(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                                height, faces, clip, normals, ray, eye, dir_lights, rgba_const,
-                               shininess, whole, color, runs, planes, attr, lit, columns)
+                               shininess, whole, color, runs, planes, attr, lit, columns,
+                               starts)
     return 0
 
 
@@ -291,11 +293,12 @@ def shade_stage_phong_runs(t, n_workers, ids, width, height, faces, clip, eye, n
     """Phong without vertex colours: ``shade_rows_phong_runs`` band by band."""
     base = np.empty(4)
     rgba = np.empty(4)
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         row_min = band * BAND_ROWS
         shade_rows_phong_runs(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                               height, faces, clip, eye, normals, material, lights, ambient,
-                              color, base, rgba)
+                              color, base, rgba, starts)
     return 0
 
 
@@ -360,12 +363,14 @@ def shade_stage_lambert_textured(t, n_workers, ids, width, height, faces, clip, 
     taps = np.empty((4, SPAN), np.int64)
     tap_w = np.empty((4, SPAN))
     trgba = np.empty((4, SPAN))
+    lit = np.empty((3, width + LANES), color.dtype)
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         row_min = band * BAND_ROWS
         shade_rows_lambert_textured(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids,
                                     width, height, faces, clip, normals, dir_lights,
                                     rgba_const, color, uvs, rest, texels, table, tex,
-                                    planes, taps, tap_w, trgba)
+                                    planes, taps, tap_w, trgba, lit, starts)
     return 0
 
 
@@ -384,13 +389,14 @@ def shade_general_stage(t, n_workers, ids, width, height, mode, faces, clip, eye
     taps = np.empty((4, SPAN), np.int64)
     tap_w = np.empty((4, SPAN))
     trgba = np.empty((4, SPAN))
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         row_min = band * BAND_ROWS
         shade_rows_general(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                            height, mode, faces, clip, eye, normals, colors, has_colors,
                            vertex_rgba, vertex_rest, uvs, material, lights, ambient, texels,
                            table, tex, color, adj, planes, lit, base, rgba, black, taps, tap_w,
-                           trgba)
+                           trgba, starts)
     return 0
 
 

@@ -475,14 +475,23 @@ def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, c
 
 
 @inline_kernel
-def run_end(row_ids, c):
-    """The end (exclusive) of the run of pixels from column ``c`` of a row of the id buffer
-    that hold the same id as ``c``: the unit the run-based shading kernels set up once."""
-    f = row_ids[c]
-    end = c + 1
-    while end < row_ids.shape[0] and row_ids[end] == f:
-        end += 1
-    return end
+def row_runs(row_ids, starts):
+    """The runs of one row of the id buffer, pixels of one id (a face, or -1), the unit the
+    run-based shading kernels set up once: run j covers columns ``starts[j]`` to
+    ``starts[j + 1] - 1``; returns how many. One branch-free pass (every column stores its
+    index, a new id moves on): a scan that stopped at each run's end took 4 ms of the 10k
+    sphere's frame on one thread, mostly mispredicted loop exits, this 1 ms."""
+    width = row_ids.shape[0]
+    prev = row_ids[0]
+    starts[0] = 0
+    n = 1
+    for c in range(1, width):
+        f = row_ids[c]
+        starts[n] = c
+        n += f != prev
+        prev = f
+    starts[n] = width
+    return n
 
 
 @kernel
@@ -498,39 +507,51 @@ def normal_scale(nx, ny, nz, total):
 
 
 @inline_kernel
-def lambert_run(row_color, c0, c1, sx, yn, planes, lx, ly, lz, kr, kg, kb):
-    """One directional light over the run of columns ``c0..c1-1`` of one face: the
+def lambert_rows(lit, c0, c1, sx, yn, planes, dir_lights, rgba):
+    """The run of columns ``c0..c1-1`` of one face lit by the directional lights into
+    ``lit[:, :c1 - c0]`` (red, green, blue rows of the colour buffer's dtype, so each sum
+    rounds as it would there): ``rgba``'s rgb, then per light ``max(n·l, 0)·Kd·I`` with the
     interpolated normal (``planes``: ``face_planes3`` of the normals) renormalized
-    (``normal_scale``), and ``max(n·l, 0)·K`` added to the colour there (vectorized)."""
+    (``normal_scale``). Unit-stride rows vectorize (the same sums on the interleaved RGBA
+    row took a gather and a scatter per channel and step), and the run is lit in whole
+    steps of ``LANES`` pixels (``lit`` has ``LANES`` spare columns), so the short runs of
+    a mesh of small triangles never fall to the scalar remainder loop (the 10k sphere's
+    shading pass on one thread, with ``row_runs``: 20.5 -> 14 ms)."""
+    n = (c1 - c0 + LANES - 1) & -LANES
+    red, green, blue = lit[0, :n], lit[1, :n], lit[2, :n]
+    red[:] = rgba[0]
+    green[:] = rgba[1]
+    blue[:] = rgba[2]
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
     az, bz = planes[6], planes[7] * yn + planes[8]
     at, bt = planes[9], planes[10] * yn + planes[11]
-    run = row_color[4 * c0:4 * c1]
-    for i in range(c1 - c0):
-        xn = (c0 + i + 0.5) * sx - 1.0
-        nx = ax * xn + bx
-        ny = ay * xn + by
-        nz = az * xn + bz
-        ndotl = (nx * lx + ny * ly + nz * lz) * normal_scale(nx, ny, nz, at * xn + bt)
-        ndotl = ndotl if ndotl > 0.0 else 0.0
-        run[4 * i] += ndotl * kr
-        run[4 * i + 1] += ndotl * kg
-        run[4 * i + 2] += ndotl * kb
+    for k in range(dir_lights.shape[0]):
+        lx, ly, lz = dir_lights[k, 0], dir_lights[k, 1], dir_lights[k, 2]
+        kr, kg, kb = dir_lights[k, 3], dir_lights[k, 4], dir_lights[k, 5]
+        for i in range(n):
+            xn = (c0 + i + 0.5) * sx - 1.0
+            nx = ax * xn + bx
+            ny = ay * xn + by
+            nz = az * xn + bz
+            ndotl = (nx * lx + ny * ly + nz * lz) * normal_scale(nx, ny, nz, at * xn + bt)
+            ndotl = ndotl if ndotl > 0.0 else 0.0
+            red[i] += ndotl * kr
+            green[i] += ndotl * kg
+            blue[i] += ndotl * kb
 
 
 @inline_kernel
-def lambert_span(row_color, c0, c1, sx, yn, planes3, dir_lights, rgba):
-    """The run ``c0..c1-1`` of one face (normal planes ``planes3``, ``face_planes3``): the
-    constant term ``rgba``, then each light's vectorized ``lambert_run``."""
-    for q in range(c0, c1):
-        row_color[4 * q] = rgba[0]
-        row_color[4 * q + 1] = rgba[1]
-        row_color[4 * q + 2] = rgba[2]
-        row_color[4 * q + 3] = rgba[3]
-    for i in range(dir_lights.shape[0]):
-        lambert_run(row_color, c0, c1, sx, yn, planes3, dir_lights[i, 0], dir_lights[i, 1],
-                    dir_lights[i, 2], dir_lights[i, 3], dir_lights[i, 4], dir_lights[i, 5])
+def store_run(row_color, c0, n, lit, alpha):
+    """``lit[:, :n]`` (``lambert_rows``) and ``alpha`` into the RGBA pixels ``c0..c0+n-1``
+    of ``row_color``."""
+    red, green, blue = lit[0], lit[1], lit[2]
+    for i in range(n):
+        q = 4 * (c0 + i)
+        row_color[q] = red[i]
+        row_color[q + 1] = green[i]
+        row_color[q + 2] = blue[i]
+        row_color[q + 3] = alpha
 
 
 @kernel
@@ -598,15 +619,16 @@ def specular_power(spec, n, shininess, whole):
 
 
 @inline_kernel
-def blinn_run(row_color, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, sb,
-              shininess, whole, spec):
+def blinn_run(lit, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, sb, shininess,
+              whole, spec):
     """Blinn-Phong specular of one directional light over the run ``c0..c1-1`` of one face
     (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``, or when
     ``eye`` is not None from the position planes, ``view_vector``; one of them is None),
-    added to the colour there: the cosines in a straight-line loop (vectorized), then
+    added to its ``lambert_rows`` in ``lit``: the cosines in a straight-line loop, then
     their power (``specular_power``) times Ks·I; ``spec`` (>= run length) is scratch.
-    Each branch tests the argument that is None in the other version: Numba prunes a
-    branch on a None argument, not on an array one."""
+    Like ``lambert_rows`` it works in whole steps of ``LANES`` (``spec`` and ``lit`` have
+    the spare columns). Each branch tests the argument that is None in the other version:
+    Numba prunes a branch on a None argument, not on an array one."""
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
     az, bz = planes[6], planes[7] * yn + planes[8]
@@ -617,7 +639,7 @@ def blinn_run(row_color, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, s
         pxa, pxb = planes[12], planes[13] * yn + planes[14]
         pya, pyb = planes[15], planes[16] * yn + planes[17]
         pza, pzb = planes[18], planes[19] * yn + planes[20]
-    n = c1 - c0
+    n = (c1 - c0 + LANES - 1) & -LANES
     for i in range(n):
         xn = (c0 + i + 0.5) * sx - 1.0
         nx, ny, nz, total = ax * xn + bx, ay * xn + by, az * xn + bz, at * xn + bt
@@ -628,16 +650,17 @@ def blinn_run(row_color, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, s
             vx, vy, vz = view_vector(pxa * xn + pxb, pya * xn + pyb, pza * xn + pzb, total)
         spec[i] = blinn_cosine(nx * scale, ny * scale, nz * scale, vx, vy, vz, lx, ly, lz)
     specular_power(spec, n, shininess, whole)
-    run = row_color[4 * c0:4 * c1]
+    red, green, blue = lit[0], lit[1], lit[2]
     for i in range(n):
-        run[4 * i] += spec[i] * sr
-        run[4 * i + 1] += spec[i] * sg
-        run[4 * i + 2] += spec[i] * sb
+        red[i] += spec[i] * sr
+        green[i] += spec[i] * sg
+        blue[i] += spec[i] * sb
 
 
 RUN_WINDOW = 3      # how many of the previous row's runs, from a run's column on, it
                     # searches for its face (a wider window finds almost nothing more)
 LONG_RUN = 8        # runs at least this long are lit on their own, vectorized along the run
+LANES = 8           # in whole steps of this many pixels (scratch rows have LANES spare)
 N_PLANES = 21       # per run: face_planes3 of the normals (12), of the eye positions (9,
                     # the eye version only)
 ATTR_ROWS = 9       # per gathered pixel: normal, weight sum, position (eye version) then
@@ -716,7 +739,7 @@ def light_gathered(attr, columns, n, sx, yn, dir_lights, rgba, ray, eye, shinine
     Blinn-Phong term (the view vector from the pixel's column, ``ray_view``, or from the
     gathered position, ``view_vector``), into ``lit`` (3, >= n) (red, green, blue rows:
     unit-stride loops vectorize, interleaved ones did not). The same operations in the
-    same order as ``lambert_span`` and ``blinn_run`` (bit-identical); ``attr`` is
+    same order as ``lambert_rows`` and ``blinn_run`` (bit-identical); ``attr`` is
     overwritten."""
     nx, ny, nz, total = attr[0, :n], attr[1, :n], attr[2, :n], attr[3, :n]
     scale, spec = attr[7, :n], attr[8, :n]
@@ -781,7 +804,7 @@ def gathered_specular(attr, n, dir_lights, shininess, whole, lit):
 @fragment_kernel
 def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, normals, ray,
                            eye, dir_lights, rgba, shininess, whole, color, runs, planes, attr,
-                           lit, columns):
+                           lit, columns, starts):
     """One-sided Phong shading with only directional lights and material colours (OpenGL
     2.1 §2.14.1), rows ``row_min..row_max``: ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the
     interpolated normal renormalized, plus, when ``ray`` or ``eye`` is not None, each
@@ -798,13 +821,15 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
     ``whole`` it as an integer when it is one below 256 (else −1).
 
     Each run of one face's pixels in a row gets its planes (``cached_planes``). A long run
-    is lit on its own (``lambert_span``, ``blinn_run``: vectorized along the run). The
+    is lit on its own (``lambert_rows``, ``blinn_run``: vectorized along the run). The
     runs of small triangles are a pixel or two, too short for a vectorized loop, so their
     pixels are gathered (``gather_run``), lit together (``light_gathered``) and copied
     back. Scratch: ``runs`` (2, 2, width) and ``planes`` (2, width, N_PLANES), the run
     lists of this row and the previous one (face, end column); ``attr`` (ATTR_ROWS,
-    width), ``lit`` (3, width) of the colour's dtype (so each sum rounds as it does in
-    the colour buffer) and ``columns`` (width,) int64, per gathered pixel."""
+    width + LANES), ``lit`` (3, width + LANES) of the colour's dtype (so each sum rounds
+    as it does in the colour buffer) and ``columns`` (width,) int64, per gathered pixel;
+    ``starts``
+    (width + 1,) int64, a row's runs (``row_runs``)."""
     sx = 2.0 / width
     n_prev = 0
     for r in range(row_min, row_max + 1):
@@ -816,29 +841,28 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
         n_runs = 0
         gathered = 0
         k = 0
-        c = 0
-        while c < width:
+        for j in range(row_runs(row_ids, starts)):
+            c, end = starts[j], starts[j + 1]
             f = row_ids[c]
-            end = run_end(row_ids, c)
             if f >= 0:
                 p = planes[cur, n_runs]
                 k = cached_planes(faces, clip, normals, eye, f, c, runs[1 - cur], n_prev, k,
                                   planes[1 - cur], p)
                 this[0, n_runs] = f
                 this[1, n_runs] = end
-                if end - c >= LONG_RUN:
-                    lambert_span(row_color, c, end, sx, yn, p, dir_lights, rgba)
+                if end - c >= LONG_RUN:        # lit now, in ``lit`` (free until the
+                    lambert_rows(lit, c, end, sx, yn, p, dir_lights, rgba)   # gathered)
                     if ray is not None or eye is not None:
                         for i in range(dir_lights.shape[0]):
-                            blinn_run(row_color, c, end, sx, yn, p, ray, eye, dir_lights[i, 0],
+                            blinn_run(lit, c, end, sx, yn, p, ray, eye, dir_lights[i, 0],
                                       dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6],
                                       dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
                                       attr[8])
+                    store_run(row_color, c, end - c, lit, rgba[3])
                 else:
                     gather_run(p, c, end, sx, yn, eye, attr, columns, gathered)
                     gathered += end - c
                 n_runs += 1
-            c = end
         n_prev = n_runs
         if gathered == 0:
             continue
@@ -856,29 +880,31 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
 @fragment_kernel
 def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
                                 dir_lights, rgba, color, uvs, rest, texels, table, tex, planes,
-                                taps, tap_w, trgba):
+                                taps, tap_w, trgba, lit, starts):
     """Lambert shading (``shade_rows_directional`` without specular) with a texture
     modulating the diffuse colour, run by run: ``uvs`` (V, 2),
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
     when the ambient colour does not follow the diffuse), the packed texture and its codes
     ``tex`` (``fragment.py``); ``planes`` (3, 3), ``taps``, ``tap_w``, ``trgba``
-    (4, SPAN) scratch. Per run of one face,
-    ``lambert_span``, then each pixel becomes ``rest + t·(lit − rest)`` with t the
+    (4, SPAN), ``lit`` (3, width + LANES) of the colour's dtype and ``starts`` (width + 1,)
+    int64
+    scratch. Per run of one face,
+    ``lambert_rows`` and ``store_run``, then each pixel becomes ``rest + t·(lit − rest)`` with t the
     texture's rgba (``fragment.py``: lighting is affine in the diffuse colour)."""
     sx = 2.0 / width
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
-        c = 0
-        while c < width:
+        for j in range(row_runs(row_ids, starts)):
+            c, end = starts[j], starts[j + 1]
             f = row_ids[c]
-            end = run_end(row_ids, c)
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
                 weights = face_adjugate(clip, i0, i1, i2)
                 planes3 = face_planes3(weights, normals, i0, i1, i2)
-                lambert_span(row_color, c, end, sx, yn, planes3, dir_lights, rgba)
+                lambert_rows(lit, c, end, sx, yn, planes3, dir_lights, rgba)
+                store_run(row_color, c, end - c, lit, rgba[3])
                 planes[0, 0], planes[0, 1], planes[0, 2] = attribute_plane(weights, uvs, 0,
                                                                            i0, i1, i2)
                 planes[1, 0], planes[1, 1], planes[1, 2] = attribute_plane(weights, uvs, 1,
@@ -894,19 +920,18 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
                         row_color[q + 1] = rest[1] + trgba[1, k] * (row_color[q + 1] - rest[1])
                         row_color[q + 2] = rest[2] + trgba[2, k] * (row_color[q + 2] - rest[2])
                         row_color[q + 3] *= trgba[3, k]
-            c = end
 
 
 @fragment_kernel
 def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye, normals,
-                          material, lights, ambient, color, base, rgba):
+                          material, lights, ambient, color, base, rgba, starts):
     """Phong shading without vertex colours, any lights and reflectance model: per run of
     one face's pixels in a row, the attribute planes of the eye-space normal and position
     (``face_planes3``), then per pixel the
     perspective-correct normal (renormalized) and position as ratios of planes, lit by
     ``lit_point`` with the material's diffuse colour. The same lighting as
-    ``shade_rows_phong``, without per-pixel weights and vertex gathers. ``base`` and
-    ``rgba`` (4,) are scratch."""
+    ``shade_rows_phong``, without per-pixel weights and vertex gathers. ``base``, ``rgba``
+    (4,) and ``starts`` (width + 1,) int64 (``row_runs``) are scratch."""
     sx = 2.0 / width
     for ch in range(4):
         base[ch] = material[3 + ch]
@@ -914,10 +939,9 @@ def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
-        c = 0
-        while c < width:
+        for j in range(row_runs(row_ids, starts)):
+            c, end = starts[j], starts[j + 1]
             f = row_ids[c]
-            end = run_end(row_ids, c)
             if f >= 0:
                 i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
                 weights = face_adjugate(clip, i0, i1, i2)
@@ -939,4 +963,3 @@ def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye
                     lit_point(material, lights, ambient, nx, ny, nz, px, py, pz, base, rgba)
                     for ch in range(4):
                         row_color[4 * q + ch] = rgba[ch]
-            c = end
