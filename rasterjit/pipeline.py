@@ -383,7 +383,10 @@ class _DrawState:
                    or (self.variant == BLINN and self.view_ray is None))
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)
         self.eye = self._buffer("eye", (n if use_eye else 0, 3))
-        self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3))
+        # float32, as a mesh's normals are: 12 bytes a vertex less (the 14M-triangle
+        # dragon: 46 -> 40 bytes a triangle beyond the mesh); the shading renormalizes
+        self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3),
+                                        np.float32)
         self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
                  self.width, self.height, normals, self.nmat, self.clip, self.codes, self.win_xy,
                  self.win_z, self.eye, self.eye_normals, self.chunks, items=(n, _MIN_VERTICES))
@@ -502,7 +505,7 @@ class _DrawState:
         self.alpha_ref = 0.0 if alpha_ref is None else float(alpha_ref)
 
     def forward_stage(self):
-        normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
+        normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         return self.run(
             parallel.forward_stage, self.items, self.band_start, *self.records,
             self.pipe.depth.reshape(-1), self.pipe.color.reshape(-1), self.width, self.height,
@@ -513,7 +516,7 @@ class _DrawState:
 
     def shade_stage(self):
         """Colour the visible pixels with this draw's kernel variant (one driver each)."""
-        normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3))
+        normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         faces, clip, color = self.mesh.faces, self.clip, self.pipe.color.reshape(-1)
         ids, width, height = self.ids, self.width, self.height
         variant = self.variant
