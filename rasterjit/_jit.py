@@ -115,49 +115,92 @@ def default_threads():
 
 
 class _Worker:
-    """A thread that runs one job at a time: ``job`` set, then ``start`` released; ``done``
-    is released when the job has run. Plain locks: the cheapest hand-over CPython has (a
-    ThreadPoolExecutor round trip costs about twice as much on this machine)."""
+    """A thread that runs one job at a time: ``job`` set, then ``start`` released; the
+    thread takes the job (``job`` back to None, under ``mutex``), runs it and releases
+    ``done``. Plain locks: the cheapest hand-over CPython has (a ThreadPoolExecutor round
+    trip took 80 us here, this 28 us)."""
 
     def __init__(self):
         self.start = threading.Lock()
         self.start.acquire()
         self.done = threading.Lock()
         self.done.acquire()
+        self.mutex = threading.Lock()
         self.job = None
         self.result = self.error = None
         threading.Thread(target=self._loop, name="rasterjit-worker", daemon=True).start()
 
+    def _take(self):
+        with self.mutex:
+            job, self.job = self.job, None
+        return job
+
     def _loop(self):
         while True:
             self.start.acquire()
-            worker, args = self.job
-            self.job = None
+            job = self._take()
+            if job is None:                        # withdrawn by an interrupted caller
+                continue
+            worker, args = job
             try:
                 self.result, self.error = worker(*args), None
             except BaseException as error:        # re-raised by the caller's thread
                 self.result, self.error = None, error
+            job = worker = args = error = None    # keep no arrays of a finished draw alive
             self.done.release()
+
+    def finish(self, withdraw):
+        """After ``job`` was set and ``start`` released (or, with ``withdraw``, perhaps not):
+        wait until the job has run, also through Ctrl-C (re-raised afterwards); with
+        ``withdraw`` first take the job back if the thread has not taken it (the caller is
+        raising anyway). Either way the worker is idle when this returns."""
+        if withdraw and self._take() is not None:
+            return                                 # not started: it will not run
+        interrupted = None
+        while True:
+            try:
+                self.done.acquire()
+                break
+            except BaseException as error:
+                interrupted = interrupted or error
+        if interrupted is not None:
+            raise interrupted
 
 
 class _Workers:
     """The idle worker threads of this process. A call takes the workers it needs (making
     more when none are idle, so calls from several Python threads never wait for each
-    other) and gives them back; after ``fork`` the child starts afresh (the parent's
-    threads do not exist there)."""
+    other) and gives them back; a child process after ``fork`` starts afresh (the parent's
+    threads do not exist there, and the lock may have been held when it forked)."""
 
     def __init__(self):
+        self._reset()
+        if hasattr(os, "register_at_fork"):
+            os.register_at_fork(after_in_child=self._reset)
+
+    def _reset(self):
         self._lock = threading.Lock()
         self._idle = []
         self._pid = os.getpid()
 
     def take(self, n):
+        fresh = []
         with self._lock:
             if self._pid != os.getpid():
-                self._idle, self._pid = [], os.getpid()
-            taken = self._idle[-n:] if n else []
-            del self._idle[len(self._idle) - len(taken):]
-        return taken + [_Worker() for _ in range(n - len(taken))]
+                self._reset_unlocked()
+            while len(fresh) < n and self._idle:
+                fresh.append(self._idle.pop())
+        try:
+            while len(fresh) < n:
+                fresh.append(_Worker())
+        except BaseException:                      # e.g. "can't start new thread"
+            self.give_back(fresh)
+            raise
+        return fresh
+
+    def _reset_unlocked(self):
+        self._idle = []
+        self._pid = os.getpid()
 
     def give_back(self, workers):
         with self._lock:
@@ -174,21 +217,38 @@ def run_workers(worker, n_workers, *args):
     results in order of t. Kernels release the GIL, so the calls run in parallel; each
     worker writes only its own regions of the outputs (``kernels/parallel.py``), so the
     result does not depend on how the calls overlap. All calls have finished when this
-    returns, also when one raised (the first exception is re-raised)."""
+    returns or raises, also after Ctrl-C: when calls raise, worker 0's exception is raised,
+    else the lowest-numbered other one's."""
+    if n_workers < 1:
+        raise ValueError(f"n_workers must be at least 1, got {n_workers}")
     if n_workers == 1:
         return [worker(0, 1, *args)]
-    helpers = _WORKERS.take(n_workers - 1)
-    for t, helper in enumerate(helpers, 1):
-        helper.job = (worker, (t, n_workers) + args)
-        helper.start.release()
+    helpers = []
+    given = []                     # helpers whose job was set
+    dispatched = False             # every helper released and worker 0 returned
     try:
+        helpers = _WORKERS.take(n_workers - 1)
+        for t, helper in enumerate(helpers, 1):
+            helper.job = (worker, (t, n_workers) + args)
+            given.append(helper)
+            helper.start.release()
         results = [worker(0, n_workers, *args)]
+        dispatched = True
     finally:
+        interrupted = None
+        for helper in given:
+            try:
+                helper.finish(withdraw=not dispatched)
+            except BaseException as error:         # it waited all the same
+                interrupted = interrupted or error
+        outcome = [(helper.result, helper.error) for helper in given]
         for helper in helpers:
-            helper.done.acquire()
+            helper.result = helper.error = None
         _WORKERS.give_back(helpers)
-    for helper in helpers:
-        if helper.error is not None:
-            raise helper.error
-        results.append(helper.result)
+        if interrupted is not None:
+            raise interrupted
+    for result, error in outcome:
+        if error is not None:
+            raise error
+        results.append(result)
     return results

@@ -190,7 +190,7 @@ def run(quick=False, width=W, height=H, rounds=None, peer=True):
 def machine():
     """CPU model, core count, Python, the thread count rasterjit uses and the 1-minute load
     average (the machine may be shared: figures are only comparable within one run)."""
-    import numba
+    from ._jit import default_threads
     cpu = platform.processor() or "?"
     try:
         with open("/proc/cpuinfo") as f:
@@ -199,7 +199,7 @@ def machine():
     except (OSError, StopIteration):
         pass
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
-    return {"cpu": cpu, "cores": os.cpu_count(), "threads": numba.get_num_threads(),
+    return {"cpu": cpu, "cores": os.cpu_count(), "threads": default_threads(),
             "python": platform.python_version(), "load_average": load}
 
 

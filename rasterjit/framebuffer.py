@@ -8,6 +8,7 @@ Does not own drawing: the pipeline's kernels write ``color`` and ``depth`` in pl
 """
 import io
 
+import numba
 import numpy as np
 
 from . import _validate as v
@@ -20,6 +21,14 @@ MAX_SIDE = 1 << 16
 # Bytes per pixel a frame takes: RGBA float32 colour, float32 depth and the pipeline's
 # int32 visible-face ids; checked against the memory budget before allocating.
 BYTES_PER_PIXEL = 24
+
+
+def check_threads(threads):
+    """``threads`` as None or an int in 1..NUMBA_NUM_THREADS (InputError / InputTypeError
+    otherwise): how many threads a draw or a clear uses, None for Numba's setting."""
+    if threads is None:
+        return None
+    return v.integer(threads, "threads", minimum=1, maximum=numba.config.NUMBA_NUM_THREADS)
 
 
 def check_size(width, height):
@@ -44,9 +53,10 @@ class Framebuffer:
         self.clear()
 
     def clear(self, color=True, depth=True, threads=None):
-        """Reset colour to the background and depth to 1.0, on ``threads`` threads (None:
-        ``_jit.default_threads()``; a NumPy fill of a 1080p frame takes a single thread
-        12 ms and more)."""
+        """Reset colour to the background and depth to 1.0, on ``threads`` threads (1 to
+        ``NUMBA_NUM_THREADS``; None: Numba's setting, ``_jit.default_threads()``; a NumPy
+        fill of a 1080p frame takes a single thread 12 ms and more)."""
+        threads = check_threads(threads)
         empty = np.zeros(0, np.float32)
         run_workers(clear_stage, threads or default_threads(),
                     self.color.reshape(-1) if color else empty,

@@ -15,13 +15,12 @@ work arrays are sized to a batch; shading still runs once, after the last batch.
 import time
 
 import numpy as np
-import numba
 
 from . import _validate as v
 from . import transforms
 from ._jit import default_threads, run_workers
 from .errors import InputError, InputTypeError
-from .framebuffer import Framebuffer
+from .framebuffer import Framebuffer, check_threads
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS, bin_offsets
 from .kernels.blend import BLEND_MODES, BLEND_NONE
@@ -120,8 +119,7 @@ class Pipeline:
 
     @threads.setter
     def threads(self, n):
-        self._threads = None if n is None else v.integer(
-            n, "threads", minimum=1, maximum=numba.config.NUMBA_NUM_THREADS)
+        self._threads = check_threads(n)
 
     @property
     def cull(self):
@@ -428,7 +426,7 @@ class _DrawState:
             starts = m + np.concatenate([[0], np.cumsum(pieces)[:-1]]).astype(np.int64)
             self.n_records += int(self.run(parallel.clipped_stage, *args, starts,
                                            *self.records, self.counts,
-                                           items=(n_pieces, _MIN_FACES)))
+                                           items=(m, _MIN_FACES)))   # scans every face
         self.n_slots = m
 
     def _records(self, capacity, keep=0):
@@ -515,7 +513,7 @@ class _DrawState:
             self.tex)
 
     def shade_stage(self):
-        """Colour the visible pixels with this draw's kernel variant (one driver each)."""
+        """Colour the visible pixels with this draw's kernel variant (one worker kernel each)."""
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         faces, clip, color = self.mesh.faces, self.clip, self.pipe.color.reshape(-1)
         ids, width, height = self.ids, self.width, self.height
@@ -547,9 +545,9 @@ class _DrawState:
                 self.vertex_rest, self.uvs, self.material, self.lights, self.light_model,
                 self.texels, self.table, self.tex, color)
         else:
-            driver = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
+            worker = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
                       PHONG: parallel.shade_stage_phong}[variant]
-            self.run(driver, ids, width, height, faces, clip, self.eye, normals, self.colors,
+            self.run(worker, ids, width, height, faces, clip, self.eye, normals, self.colors,
                      self.mesh.colors is not None, self.vertex_rgba, self.material,
                      self.lights, self.light_model, color)
 

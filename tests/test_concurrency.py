@@ -1,6 +1,7 @@
 """Several pipelines rendering at once from Python threads give the images they give alone."""
 import multiprocessing as mp
 import threading
+import time
 
 import numba
 import numpy as np
@@ -56,3 +57,43 @@ def test_a_forked_child_renders_with_its_own_workers():
     child.join(timeout=60)
     assert child.exitcode == 0
     assert np.array_equal(got[0], expected[0]) and np.array_equal(got[1], expected[1])
+
+
+def test_run_workers_waits_for_every_worker_and_raises_their_errors():
+    # run_workers returns or raises only when no worker is running any more, whichever
+    # raised: a helper's error after the others finished; Ctrl-C on the calling thread
+    # after the helpers finished or were withdrawn before they started (nothing writes
+    # afterwards); and its threads serve the next call
+    from rasterjit._jit import run_workers
+    out = np.zeros(3)
+
+    def slow(t, n, fail):
+        time.sleep(0.2 if t else 0.0)
+        if t == fail:
+            raise (KeyboardInterrupt if t == 0 else ValueError)(f"worker {t}")
+        out[t] = t + 1
+        return t
+
+    out[:] = 0
+    with pytest.raises(ValueError, match="worker 2"):
+        run_workers(slow, 3, 2)
+    assert list(out) == [1, 2, 0]
+    out[:] = 0
+    with pytest.raises(KeyboardInterrupt, match="worker 0"):
+        run_workers(slow, 3, 0)
+    after = out.copy()
+    time.sleep(0.5)
+    assert np.array_equal(out, after) and after[0] == 0
+    assert run_workers(slow, 3, -1) == [0, 1, 2] and list(out) == [1, 2, 3]
+    with pytest.raises(ValueError, match="n_workers"):
+        run_workers(slow, 0, -1)
+
+
+def test_clear_checks_its_thread_count():
+    fb = rj.Pipeline(8, 8).framebuffer
+    for bad, error in ((0, ValueError), (numba.config.NUMBA_NUM_THREADS + 1, ValueError),
+                       (1.5, TypeError)):
+        with pytest.raises(error, match="threads"):
+            fb.clear(threads=bad)
+    fb.clear(threads=1)
+    assert np.all(fb.depth == 1.0)

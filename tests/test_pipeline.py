@@ -410,9 +410,7 @@ def test_threads_setting_gives_the_same_image():
         pipe.view = rj.look_at((0.3, 0.2, 2.6), (0, 0, 0), (0, 1, 0))
         pipe.projection = rj.perspective(45, 160 / 120, 0.5, 10)
         pipe.lights = [rj.DirectionalLight((-1, -1, -1))]
-        before = numba.get_num_threads()
         pipe.draw(rj.shapes.sphere_with_triangles(20_000, radius=1.2), shading="phong")
-        assert numba.get_num_threads() == before       # restored after the draw
         images.append((pipe.color.copy(), pipe.depth.copy()))
     for color, depth in images[1:]:
         assert np.array_equal(color, images[0][0]) and np.array_equal(depth, images[0][1])
@@ -425,7 +423,6 @@ def test_threads_setting_gives_the_same_image():
         pipe.threads = 1.5
 
 
-
 def spy_on_worker(monkeypatch, module, name, record):
     """Replace the worker kernel ``module.name`` by one that passes worker 0's arguments
     after (t, n_workers) to ``record`` (once per stage run) and then runs the kernel."""
@@ -436,6 +433,7 @@ def spy_on_worker(monkeypatch, module, name, record):
             record(args)
         return worker(t, n_workers, *args)
     monkeypatch.setattr(module, name, spy)
+
 
 @pytest.mark.parametrize("model", ["blinn-phong", "phong", "oren-nayar", "cook-torrance"])
 @pytest.mark.parametrize("two_sided", [False, True])

@@ -516,7 +516,7 @@ def lambert_rows(lit, c0, c1, sx, yn, planes, dir_lights, rgba):
     row took a gather and a scatter per channel and step), and the run is lit in whole
     steps of ``LANES`` pixels (``lit`` has ``LANES`` spare columns), so the short runs of
     a mesh of small triangles never fall to the scalar remainder loop (the 10k sphere's
-    shading pass on one thread, with ``row_runs``: 20.5 -> 14 ms)."""
+    shading pass on one thread, with ``row_runs``: 16.2 -> 12.2 ms)."""
     n = (c1 - c0 + LANES - 1) & -LANES
     red, green, blue = lit[0, :n], lit[1, :n], lit[2, :n]
     red[:] = rgba[0]
@@ -625,7 +625,7 @@ def blinn_run(lit, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, sb, shi
     (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``, or when
     ``eye`` is not None from the position planes, ``view_vector``; one of them is None),
     added to its ``lambert_rows`` in ``lit``: the cosines in a straight-line loop, then
-    their power (``specular_power``) times Ks·I; ``spec`` (>= run length) is scratch.
+    their power (``specular_power``) times Ks·I; ``spec`` (at least the run length rounded up to LANES) is scratch.
     Like ``lambert_rows`` it works in whole steps of ``LANES`` (``spec`` and ``lit`` have
     the spare columns). Each branch tests the argument that is None in the other version:
     Numba prunes a branch on a None argument, not on an array one."""
@@ -828,8 +828,7 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
     lists of this row and the previous one (face, end column); ``attr`` (ATTR_ROWS,
     width + LANES), ``lit`` (3, width + LANES) of the colour's dtype (so each sum rounds
     as it does in the colour buffer) and ``columns`` (width,) int64, per gathered pixel;
-    ``starts``
-    (width + 1,) int64, a row's runs (``row_runs``)."""
+    ``starts`` (width + 1,) int64, a row's runs (``row_runs``)."""
     sx = 2.0 / width
     n_prev = 0
     for r in range(row_min, row_max + 1):
@@ -886,11 +885,10 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
     when the ambient colour does not follow the diffuse), the packed texture and its codes
     ``tex`` (``fragment.py``); ``planes`` (3, 3), ``taps``, ``tap_w``, ``trgba``
-    (4, SPAN), ``lit`` (3, width + LANES) of the colour's dtype and ``starts`` (width + 1,)
-    int64
-    scratch. Per run of one face,
-    ``lambert_rows`` and ``store_run``, then each pixel becomes ``rest + t·(lit − rest)`` with t the
-    texture's rgba (``fragment.py``: lighting is affine in the diffuse colour)."""
+    (4, SPAN), ``lit`` (3, width + LANES) of the colour's dtype and ``starts``
+    (width + 1,) int64 scratch. Per run of one face, ``lambert_rows`` and ``store_run``,
+    then each pixel becomes ``rest + t·(lit − rest)`` with t the texture's rgba
+    (``fragment.py``: lighting is affine in the diffuse colour)."""
     sx = 2.0 / width
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height

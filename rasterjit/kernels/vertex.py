@@ -5,7 +5,7 @@ normals by the inverse transpose of the upper 3x3 of V·M), and, for every verte
 clip planes, the perspective divide, viewport transform and 1/256-pixel snap that triangle
 setup would otherwise repeat for each of the ~6 faces sharing the vertex. The kernels work on
 views of one chunk of vertices (indexed from 0, which keeps Numba's wraparound checks out
-of the loops), so the parallel driver can hand each thread its own chunk.
+of the loops), so each worker (``parallel.vertex_stage``) takes chunks of its own.
 """
 import math
 
