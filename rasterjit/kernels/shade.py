@@ -625,9 +625,9 @@ def blinn_run(lit, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, sb, shi
     (``planes``, ``run_planes``; the view vector from ``ray``, ``ray_view``, or when
     ``eye`` is not None from the position planes, ``view_vector``; one of them is None),
     added to its ``lambert_rows`` in ``lit``: the cosines in a straight-line loop, then
-    their power (``specular_power``) times Ks·I; ``spec`` (at least the run length rounded up to LANES) is scratch.
-    Like ``lambert_rows`` it works in whole steps of ``LANES`` (``spec`` and ``lit`` have
-    the spare columns). Each branch tests the argument that is None in the other version:
+    their power (``specular_power``) times Ks·I; ``spec`` is scratch. Like
+    ``lambert_rows`` it works in whole steps of ``LANES`` (``spec`` and ``lit`` have the
+    spare columns). Each branch tests the argument that is None in the other version:
     Numba prunes a branch on a None argument, not on an array one."""
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
