@@ -29,6 +29,8 @@ import threading
 import numba
 from numba import njit
 
+from .errors import InputError
+
 JIT_FLAGS = dict(cache=True, nogil=True, fastmath=False, error_model="numpy")
 
 
@@ -220,7 +222,7 @@ def run_workers(worker, n_workers, *args):
     returns or raises, also after Ctrl-C: when calls raise, worker 0's exception is raised,
     else the lowest-numbered other one's."""
     if n_workers < 1:
-        raise ValueError(f"n_workers must be at least 1, got {n_workers}")
+        raise InputError(f"n_workers must be at least 1, got {n_workers}")
     if n_workers == 1:
         return [worker(0, 1, *args)]
     helpers = []
