@@ -382,7 +382,7 @@ class _DrawState:
         normals = self.mesh.normals if use_normals else np.zeros((0, 3), np.float32)
         self.eye = self._buffer("eye", (n if use_eye else 0, 3))
         # float32, as a mesh's normals are: 12 bytes a vertex less (the 14M-triangle
-        # dragon: 46 -> 40 bytes a triangle beyond the mesh); the shading renormalizes
+        # dragon: 44 -> 39 bytes a triangle beyond the mesh); the shading renormalizes
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3),
                                         np.float32)
         self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
