@@ -10,10 +10,11 @@ work is a serial kernel from a sibling module.
 
 Why workers and not ``prange``: Numba compiles a ``prange`` loop into a function of its
 own into which it links and re-optimizes every kernel the loop calls (numba#9566), so each
-parallel driver cost as much compile time as the kernels it ran (a cold 64x48 Phong frame:
-23 s, 11 of them the drivers); a worker is a plain loop around the same call (the raster
-driver: 3.9 s -> 0.6 s). Python threads over kernels that release the GIL also work with
-any Numba threading layer and from several Python threads at once.
+parallel driver cost about as much compile time as the kernels it ran; a worker is a plain
+loop around the same calls (a cold 64x48 Phong frame, the two versions taking turns:
+27–33 s with ``prange`` drivers, 17–21 s with workers). Python threads over kernels that
+release the GIL also work with any Numba threading layer and from several Python threads
+at once. Handing a stage to the threads costs about 30 us (``_jit.run_workers``).
 """
 import numpy as np
 
