@@ -182,8 +182,7 @@ class _Workers:
 
     def _reset(self):
         self._lock = threading.Lock()
-        self._idle = []
-        self._pid = os.getpid()
+        self._reset_unlocked()
 
     def take(self, n):
         fresh = []
