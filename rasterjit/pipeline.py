@@ -414,20 +414,21 @@ class _DrawState:
         self._records(m + 64 + m // 64)
         args = (faces, f0, self.clip, self.codes, self.guard, self.width, self.height,
                 CULL_MODES[self.pipe.cull], self.pipe.front_face == "ccw")
-        result = np.zeros((self.chunks, 2), np.int64)
+        result = np.zeros((self.chunks, 3), np.int64)
         self.run(parallel.setup_stage, faces, f0, self.clip, self.codes, self.win_xy,
                  self.win_z, *args[4:], *self.records, self.counts, result, items=(m, _MIN_FACES))
-        self.n_records = int(result[:, 0].sum())     # screen triangles kept
-        pieces = result[:, 1]
+        self.slots = result[:, 0].copy()             # each chunk's slots
+        self.n_records = int(result[:, 1].sum())     # screen triangles kept
+        pieces = result[:, 2]
         n_pieces = int(pieces.sum())
         if n_pieces:
             if m + n_pieces > self.rec_face.shape[0]:
                 self._records(m + n_pieces, keep=m)
             starts = m + np.concatenate([[0], np.cumsum(pieces)[:-1]]).astype(np.int64)
-            self.n_records += int(self.run(parallel.clipped_stage, *args, starts,
+            self.n_records += int(self.run(parallel.clipped_stage, *args, self.slots, starts,
                                            *self.records, self.counts,
-                                           items=(m, _MIN_FACES)))   # scans every face
-        self.n_slots = m
+                                           items=(m, _MIN_FACES)))   # scans every slot
+        self.n_faces = m
 
     def _records(self, capacity, keep=0):
         """Record arrays (layout in ``kernels/setup.py``) for ``capacity`` slots, keeping
@@ -449,8 +450,8 @@ class _DrawState:
         self.band_start = np.empty(self.counts.shape[1] + 1, np.int64)
         total = bin_offsets(self.counts, offsets, self.band_start)
         self.items = self._buffer("items", total, np.int32)
-        self.run(parallel.bin_stage, self.rec_face, self.rec_box, self.n_slots, offsets,
-                 self.items, items=(self.n_slots, _MIN_SLOTS))
+        self.run(parallel.bin_stage, self.rec_face, self.rec_box, self.n_faces, self.slots,
+                 offsets, self.items, items=(int(self.slots.sum()), _MIN_SLOTS))
 
     def raster_stage(self, depth_write, first, last):
         """Rasterize the batch's records (``first``, ``last``: the draw's first and last

@@ -39,14 +39,12 @@ def bin_record(k, rec_box, cursor, items):
 
 @kernel
 def fill_bins(rec_face, rec_box, k0, k1, cursor, items):
-    """Write the indices of the records in slots ``k0..k1-1`` (a clipped face's slot stands
-    for its pieces) into ``items`` at ``cursor[band]`` (this chunk's row of the offsets,
-    advanced as it goes)."""
+    """Write the indices of the records in slots ``k0..k1-1`` (a chunk's slots; a clipped
+    face's slot stands for its pieces) into ``items`` at ``cursor[band]`` (this chunk's row
+    of the offsets, advanced as it goes)."""
     for k in range(k0, k1):
-        face = rec_face[k]
-        if face >= 0:
+        if rec_face[k] >= 0:
             bin_record(k, rec_box, cursor, items)
-        elif face == -2:
+        else:
             for j in range(rec_box[k, 0], rec_box[k, 0] + rec_box[k, 1]):
-                if rec_face[j] >= 0:
-                    bin_record(j, rec_box, cursor, items)
+                bin_record(j, rec_box, cursor, items)

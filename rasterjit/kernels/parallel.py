@@ -104,49 +104,54 @@ def lighting_stage(t, n_workers, eye, normals, colors, has_colors, material, lig
 def setup_stage(t, n_workers, faces, base, clip, codes, win_xy, win_z, guard, width, height,
                 cull, ccw_front, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts, result):
     """First setup pass over ``faces`` (a batch: the mesh's faces from id ``base`` on):
-    chunk ``i`` of the faces writes their slots, its row of the band ``counts`` (chunks,
-    bands) and ``result[i]`` = (triangles kept, pieces of its clipped faces)."""
+    chunk ``i`` of the faces writes its slots (compacted from its first face's slot), its
+    row of the band ``counts`` (chunks, bands) and ``result[i]`` = (slots taken, triangles
+    kept, pieces of its clipped faces)."""
     m = faces.shape[0]
     n_chunks = counts.shape[0]
     poly = np.empty((MAX_POLY, 4))
     scratch = np.empty((MAX_POLY, 4))
     for chunk in range(t, n_chunks, n_workers):
         counts[chunk, :] = 0
-        kept, pieces = setup_faces(faces, chunk * m // n_chunks, (chunk + 1) * m // n_chunks,
-                                   base, clip, codes, win_xy, win_z, guard, width, height, cull,
-                                   ccw_front, poly, scratch, rec_face, rec_fx, rec_fy, rec_z,
-                                   rec_box, counts[chunk])
-        result[chunk, 0] = kept
-        result[chunk, 1] = pieces
+        slots, kept, pieces = setup_faces(faces, chunk * m // n_chunks,
+                                          (chunk + 1) * m // n_chunks, base, clip, codes,
+                                          win_xy, win_z, guard, width, height, cull, ccw_front,
+                                          poly, scratch, rec_face, rec_fx, rec_fy, rec_z,
+                                          rec_box, counts[chunk])
+        result[chunk, 0] = slots
+        result[chunk, 1] = kept
+        result[chunk, 2] = pieces
     return 0
 
 
 @kernel
 def clipped_stage(t, n_workers, faces, base, clip, codes, guard, width, height, cull,
-                  ccw_front, starts, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
-    """Second setup pass (only when faces were clipped): chunk ``i`` writes the pieces of
-    its clipped faces from slot ``starts[i]`` on. Returns the pieces kept."""
+                  ccw_front, slots, starts, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
+    """Second setup pass (only when faces were clipped): chunk ``i`` (its ``slots[i]``
+    slots) writes the pieces of its clipped faces from slot ``starts[i]`` on. Returns the
+    pieces kept."""
     m = faces.shape[0]
     n_chunks = counts.shape[0]
     kept = 0
     poly = np.empty((MAX_POLY, 4))
     scratch = np.empty((MAX_POLY, 4))
     for chunk in range(t, n_chunks, n_workers):
-        kept += setup_clipped(faces, chunk * m // n_chunks, (chunk + 1) * m // n_chunks, base,
-                              starts[chunk], clip, codes, guard, width, height, cull, ccw_front,
-                              poly, scratch, rec_face, rec_fx, rec_fy, rec_z, rec_box,
-                              counts[chunk])
+        k0 = chunk * m // n_chunks
+        kept += setup_clipped(faces, k0, k0 + slots[chunk], base, starts[chunk], clip, codes,
+                              guard, width, height, cull, ccw_front, poly, scratch, rec_face,
+                              rec_fx, rec_fy, rec_z, rec_box, counts[chunk])
     return kept
 
 
 @kernel
-def bin_stage(t, n_workers, rec_face, rec_box, n_slots, offsets, items):
-    """Band lists of the records of slots ``0..n_slots-1`` in submission order into
-    ``items``: chunk ``i`` of the slots writes from ``offsets[i]`` (``bin.bin_offsets``)."""
+def bin_stage(t, n_workers, rec_face, rec_box, n_faces, slots, offsets, items):
+    """Band lists of the records of a batch of ``n_faces`` faces in submission order into
+    ``items``: setup's chunk ``i`` (its ``slots[i]`` slots) writes from ``offsets[i]``
+    (``bin.bin_offsets``)."""
     n_chunks = offsets.shape[0]
     for chunk in range(t, n_chunks, n_workers):
-        fill_bins(rec_face, rec_box, chunk * n_slots // n_chunks,
-                  (chunk + 1) * n_slots // n_chunks, offsets[chunk], items)
+        k0 = chunk * n_faces // n_chunks
+        fill_bins(rec_face, rec_box, k0, k0 + slots[chunk], offsets[chunk], items)
     return 0
 
 

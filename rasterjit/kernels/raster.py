@@ -96,7 +96,7 @@ def edge_coefficients(xi, yi, xj, yj):
     triangle (its centres belong to the triangle), else 1."""
     a = yj - yi
     b = xi - xj
-    bias = 0 if a > 0 or (a == 0 and xj > xi) else 1
+    bias = 1 - ((a > 0) | ((a == 0) & (xj > xi)))     # bitwise: no branches
     return a, b, -xi * a - yi * b - bias
 
 
