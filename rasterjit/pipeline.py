@@ -416,7 +416,8 @@ class _DrawState:
                 CULL_MODES[self.pipe.cull], self.pipe.front_face == "ccw")
         result = np.zeros((self.chunks, 3), np.int64)
         self.run(parallel.setup_stage, faces, f0, self.clip, self.codes, self.win_xy,
-                 self.win_z, *args[4:], *self.records, self.counts, result, items=(m, _MIN_FACES))
+                 self.win_z, *args[4:], *self.records, self.rec_mask, self.counts, result,
+                 items=(m, _MIN_FACES))
         self.slots = result[:, 0].copy()             # each chunk's slots
         self.n_records = int(result[:, 1].sum())     # screen triangles kept
         pieces = result[:, 2]
@@ -426,24 +427,25 @@ class _DrawState:
                 self._records(m + n_pieces, keep=m)
             starts = m + np.concatenate([[0], np.cumsum(pieces)[:-1]]).astype(np.int64)
             self.n_records += int(self.run(parallel.clipped_stage, *args, self.slots, starts,
-                                           *self.records, self.counts,
+                                           *self.records, self.rec_mask, self.counts,
                                            items=(m, _MIN_FACES)))   # scans every slot
         self.n_faces = m
 
     def _records(self, capacity, keep=0):
         """Record arrays (layout in ``kernels/setup.py``) for ``capacity`` slots, keeping
         the first ``keep`` slots of the current ones."""
-        old = getattr(self, "records", ()) if keep else ()
+        old = (*self.records, self.rec_mask) if keep else ()
         suffix = "_grown" if keep else ""      # growing must not overwrite what it copies
         new = (self._buffer("rec_face" + suffix, capacity, np.int32),
                self._buffer("rec_fx" + suffix, (capacity, 3), np.int32),
                self._buffer("rec_fy" + suffix, (capacity, 3), np.int32),
                self._buffer("rec_z" + suffix, (capacity, 3)),
-               self._buffer("rec_box" + suffix, (capacity, 4), np.int32))
+               self._buffer("rec_box" + suffix, (capacity, 4), np.int32),
+               self._buffer("rec_mask" + suffix, capacity, np.uint8))
         for was, fresh in zip(old, new):
             fresh[:keep] = was[:keep]
-        self.records = new
-        self.rec_face, self.rec_fx, self.rec_fy, self.rec_z, self.rec_box = new
+        self.records, self.rec_mask = new[:5], new[5]
+        self.rec_face, self.rec_fx, self.rec_fy, self.rec_z, self.rec_box = self.records
 
     def bin_stage(self):
         offsets = np.empty(self.counts.shape, np.int64)
@@ -470,13 +472,13 @@ class _DrawState:
             bounds = self._buffer("bounds", (rows, BAND_ROWS * n_segments), np.uint64)
             if first and last:
                 return self.run(parallel.raster_stage_less, self.items, self.band_start,
-                                *self.records, depth.view(np.int32), self.ids, self.width,
+                                *self.records, self.rec_mask, depth.view(np.int32), self.ids, self.width,
                                 self.height, vis, bounds)
             if first:
                 self.run(parallel.pack_stage, depth.view(np.int32), self.width, self.height,
                          vis, bounds)
             passed = self.run(parallel.raster_stage_words, self.items, self.band_start,
-                              *self.records, self.width, self.height, vis, bounds)
+                              *self.records, self.rec_mask, self.width, self.height, vis, bounds)
             if last:
                 self.run(parallel.unpack_stage, vis, depth.view(np.int32), self.ids,
                          self.width, self.height)

@@ -3,11 +3,13 @@
 Owns the band size and the lists that give, for every band of ``BAND_ROWS`` image rows,
 the records (screen triangles) overlapping it, in submission order. Record slots are split
 into the same chunks as triangle setup, which already counted per (chunk, band) how many
-records touch each band (``setup.setup_triangle``); a prefix sum in band-major order gives
+records touch each band (``setup.store_lane``); a prefix sum in band-major order gives
 every (band, chunk) pair its own slice, and one pass fills the slices, expanding a clipped
 face's slot into its pieces where the face stands. Bands are indexed with shifts, not
 division (DESIGN.md: division doubled the 4M setup time).
 """
+import numpy as np
+
 from .._jit import inline_kernel, kernel
 
 BAND_SHIFT = 5
@@ -33,7 +35,8 @@ def bin_offsets(counts, offsets, band_start):
 def bin_record(k, rec_box, cursor, items):
     """Append record ``k`` to the list of every band it touches."""
     for band in range(rec_box[k, 2] >> BAND_SHIFT, (rec_box[k, 3] >> BAND_SHIFT) + 1):
-        items[cursor[band]] = k
+        band = np.uint64(band)              # unsigned: no negative-index checks
+        items[np.uint64(cursor[band])] = k
         cursor[band] += 1
 
 

@@ -23,7 +23,8 @@ import numpy as np
 
 from .._jit import inline_kernel, kernel
 
-SUBPIXEL = 256      # 8 sub-pixel bits
+SUBPIXEL_BITS = 8   # sub-pixel bits
+SUBPIXEL = 1 << SUBPIXEL_BITS
 HALF = SUBPIXEL // 2
 
 

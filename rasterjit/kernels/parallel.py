@@ -42,7 +42,7 @@ def draw_segments_worker(t, n_workers, image, segments, colors, n_bands):
 from .bin import BAND_ROWS, fill_bins
 from .clip import MAX_POLY
 from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
-from .setup import setup_clipped, setup_faces
+from .setup import LANE_FLOAT_ROWS, LANE_ROWS, SETUP_LANES, setup_clipped, setup_faces
 from .shade import (ATTR_ROWS, LANES, N_PLANES, shade_rows_constant, shade_rows_directional,
                     shade_rows_flat, shade_rows_gouraud, shade_rows_phong, shade_rows_phong_runs,
                     shade_rows_unlit_colors, vertex_lighting)
@@ -102,7 +102,8 @@ def lighting_stage(t, n_workers, eye, normals, colors, has_colors, material, lig
 
 @kernel
 def setup_stage(t, n_workers, faces, base, clip, codes, win_xy, win_z, guard, width, height,
-                cull, ccw_front, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts, result):
+                cull, ccw_front, rec_face, rec_fx, rec_fy, rec_z, rec_box, rec_mask, counts,
+                result):
     """First setup pass over ``faces`` (a batch: the mesh's faces from id ``base`` on):
     chunk ``i`` of the faces writes its slots (compacted from its first face's slot), its
     row of the band ``counts`` (chunks, bands) and ``result[i]`` = (slots taken, triangles
@@ -111,13 +112,15 @@ def setup_stage(t, n_workers, faces, base, clip, codes, win_xy, win_z, guard, wi
     n_chunks = counts.shape[0]
     poly = np.empty((MAX_POLY, 4))
     scratch = np.empty((MAX_POLY, 4))
+    lanes_i = np.empty(LANE_ROWS * SETUP_LANES, np.int64)
+    lanes_f = np.empty(LANE_FLOAT_ROWS * SETUP_LANES)
     for chunk in range(t, n_chunks, n_workers):
         counts[chunk, :] = 0
         slots, kept, pieces = setup_faces(faces, chunk * m // n_chunks,
                                           (chunk + 1) * m // n_chunks, base, clip, codes,
                                           win_xy, win_z, guard, width, height, cull, ccw_front,
-                                          poly, scratch, rec_face, rec_fx, rec_fy, rec_z,
-                                          rec_box, counts[chunk])
+                                          poly, scratch, lanes_i, lanes_f, rec_face, rec_fx,
+                                          rec_fy, rec_z, rec_box, rec_mask, counts[chunk])
         result[chunk, 0] = slots
         result[chunk, 1] = kept
         result[chunk, 2] = pieces
@@ -126,7 +129,8 @@ def setup_stage(t, n_workers, faces, base, clip, codes, win_xy, win_z, guard, wi
 
 @kernel
 def clipped_stage(t, n_workers, faces, base, clip, codes, guard, width, height, cull,
-                  ccw_front, slots, starts, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
+                  ccw_front, slots, starts, rec_face, rec_fx, rec_fy, rec_z, rec_box, rec_mask,
+                  counts):
     """Second setup pass (only when faces were clipped): chunk ``i`` (its ``slots[i]``
     slots) writes the pieces of its clipped faces from slot ``starts[i]`` on. Returns the
     pieces kept."""
@@ -135,11 +139,14 @@ def clipped_stage(t, n_workers, faces, base, clip, codes, guard, width, height, 
     kept = 0
     poly = np.empty((MAX_POLY, 4))
     scratch = np.empty((MAX_POLY, 4))
+    lanes_i = np.empty(LANE_ROWS * SETUP_LANES, np.int64)
+    lanes_f = np.empty(LANE_FLOAT_ROWS * SETUP_LANES)
     for chunk in range(t, n_chunks, n_workers):
         k0 = chunk * m // n_chunks
         kept += setup_clipped(faces, k0, k0 + slots[chunk], base, starts[chunk], clip, codes,
-                              guard, width, height, cull, ccw_front, poly, scratch, rec_face,
-                              rec_fx, rec_fy, rec_z, rec_box, counts[chunk])
+                              guard, width, height, cull, ccw_front, poly, scratch, lanes_i,
+                              lanes_f, rec_face, rec_fx, rec_fy, rec_z, rec_box, rec_mask,
+                              counts[chunk])
     return kept
 
 
@@ -157,7 +164,7 @@ def bin_stage(t, n_workers, rec_face, rec_box, n_faces, slots, offsets, items):
 
 @kernel
 def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
-                      depth_bits, ids, width, height, vis, bounds):
+                      rec_mask, depth_bits, ids, width, height, vis, bounds):
     """Depth test "less" with depth writes, a draw in one batch: each band of worker t is
     copied into its visibility words ``vis[t]`` (segment bounds ``bounds[t]``), rasterized
     there and copied back into ``depth_bits`` (the float32 depth buffer viewed as int32)
@@ -179,7 +186,7 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
         pack_words(depth_bits, p0, n, vis, bounds)
         passed += raster_band_less(row_min, row_max, items, band_start[band],
                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
-                                   rec_box, vis, width, bounds, n_segments)
+                                   rec_box, rec_mask, vis, width, bounds, n_segments)
         unpack_words(vis, p0, n, depth_bits, ids)
     return passed
 
@@ -199,7 +206,7 @@ def pack_stage(t, n_workers, depth_bits, width, height, vis, bounds):
 
 @kernel
 def raster_stage_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z,
-                       rec_box, width, height, vis, bounds):
+                       rec_box, rec_mask, width, height, vis, bounds):
     """One batch of a draw into the words ``pack_stage`` filled (the worker's bands that
     have records). The words carry the real face ids, so after all batches they hold what
     one pass over all records would. Returns the fragments that passed."""
@@ -213,7 +220,8 @@ def raster_stage_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         passed += raster_band_less(row_min, row_max, items, band_start[band],
                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
-                                   rec_box, vis[band], width, bounds[band], n_segments)
+                                   rec_box, rec_mask, vis[band], width, bounds[band],
+                                   n_segments)
     return passed
 
 

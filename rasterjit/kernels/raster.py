@@ -6,6 +6,8 @@ vertices (Pineda 1988) with the left/bottom rule of DESIGN.md folded into a per-
 a centre is inside when ``E_i − bias_i ≥ 0`` for all three edges. Paths by box size
 (DESIGN.md, measured lessons):
 
+* small triangles (box at most 2x2, "less" with depth writes): setup already found which
+  centres they cover (``setup.centre_mask``), so only those centres are depth tested;
 * tiny triangles (bounding box at most ``TINY_COLUMNS`` wide): every centre of the box is
   tested branch-free, the three biased edge values stepped by their x increments and
   or-ed together (a negative value sets the sign bit);
@@ -286,6 +288,28 @@ def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
     return passed
 
 
+@inline_kernel
+def small_words(row0, row1, box_r0, c0, mask, za, zx, zy, idp1, vis, width, row_min):
+    """Rows ``row0..row1`` of a box of at most 2x2 (first row ``box_r0``, first column
+    ``c0``) whose covered centres are the bits of ``mask`` (``setup.centre_mask``): the
+    depth steps of ``tiny_words`` (``zrow + zx·i``), two lanes a row (a lane outside the box
+    has no bit: it rewrites its word, which is in the buffer: ``VIS_PAD``). Returns
+    fragments that passed."""
+    passed = 0
+    for r in range(row0, row1 + 1):
+        bits = mask >> (2 * (r - box_r0))
+        zrow = za + zx * (c0 + 0.5) + zy * (r + 0.5)
+        base = (r - row_min) * width + c0
+        new0 = depth_word(zrow, idp1) if bits & 1 else NO_WORD
+        new1 = depth_word(zrow + zx, idp1) if bits & 2 else NO_WORD
+        old0 = vis[base]
+        old1 = vis[base + 1]
+        passed += (new0 < old0) + (new1 < old1)
+        vis[base] = min(new0, old0)
+        vis[base + 1] = min(new1, old1)
+    return passed
+
+
 @kernel
 def edge_walk(a, b, kr):
     """Where the edge ``a·(256c + 128) + kr ≥ 0`` (``kr`` its row constant, ``b`` its y
@@ -421,23 +445,29 @@ def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
 
 @fragment_kernel
 def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                     rec_box, vis, width, bounds, n_segments):
+                     rec_box, rec_mask, vis, width, bounds, n_segments):
     """Rasterize records ``items[i0:i1]`` into the visibility words ``vis`` of rows
     ``row_min..row_max`` (row-major from ``row_min``; ``pack_words`` filled them and their
     segment ``bounds``) with depth test "less" and depth writes on. Returns fragments that
     passed."""
     passed = 0
     for i in range(i0, i1):
-        k = items[i]
-        a0, b0, k0, a1, b1, k1, a2, b2, k2 = record_edges(k, rec_fx, rec_fy)
+        k = np.uint64(items[i])             # unsigned: no negative-index checks
         c0 = rec_box[k, 0]
         c1 = rec_box[k, 1]
-        r0 = max(row_min, rec_box[k, 2])
-        r1 = min(row_max, rec_box[k, 3])
+        box_r0 = rec_box[k, 2]
+        box_r1 = rec_box[k, 3]
+        r0 = max(row_min, box_r0)
+        r1 = min(row_max, box_r1)
         idp1 = np.uint64(rec_face[k] + 1)
         za = rec_z[k, 0]
         zx = rec_z[k, 1]
         zy = rec_z[k, 2]
+        if c1 - c0 <= 1 and box_r1 - box_r0 <= 1:
+            passed += small_words(r0, r1, box_r0, c0, rec_mask[k], za, zx, zy, idp1, vis,
+                                  width, row_min)
+            continue
+        a0, b0, k0, a1, b1, k1, a2, b2, k2 = record_edges(k, rec_fx, rec_fy)
         if c1 - c0 < TINY_COLUMNS:
             passed += tiny_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
                                  zy, idp1, vis, width, row_min)

@@ -33,10 +33,10 @@ import math
 
 import numpy as np
 
-from .._jit import inline_kernel, kernel
+from .._jit import fragment_kernel, inline_kernel, kernel
 from .bin import BAND_SHIFT
 from .clip import clip_polygon
-from .interp import HALF, SUBPIXEL, snap
+from .interp import HALF, SUBPIXEL, SUBPIXEL_BITS, snap
 
 CULL_NONE = 0
 CULL_BACK = 1
@@ -54,118 +54,151 @@ def window_point(x, y, z, w, width, height):
             (z * inv_w + 1.0) * 0.5)
 
 
+# --- lanes: triangles set up side by side ----------------------------------------------
+# Setup works on up to SETUP_LANES triangles at a time, held as rows of two scratch arrays
+# (``lanes_i`` int64, ``lanes_f`` float64; one column a triangle): the vertices go in
+# (``X0``..``Y2``, ``Z0``..``Z2``), ``setup_lanes`` computes every triangle's record in one
+# branch-free loop that LLVM vectorizes, and ``store_lane`` writes them out in order. The
+# scalar version (one triangle at a time, a branch per outcome) took 26 ns a face on the 4M
+# sphere, 37 ns with the small-primitive test.
+SETUP_LANES = 64
+LANE_ROWS = 13          # where each row starts in the flat lane arrays: constant offsets, so
+LANE_FLOAT_ROWS = 6     # LLVM sees that the rows do not overlap and vectorizes
+X0, Y0, X1, Y1, X2, Y2, C0, C1, R0, R1, KEEP, MASK, CODES = range(0, 13 * SETUP_LANES, SETUP_LANES)
+Z0, Z1, Z2, ZA, ZX, ZY = range(0, 6 * SETUP_LANES, SETUP_LANES)
+
+
 @inline_kernel
-def setup_triangle(fx0, fy0, z0, fx1, fy1, z1, fx2, fy2, z2, width, height, cull, ccw_front,
-                   face, k, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
-    """Set up the screen triangle of snapped window vertices (fx, fy) (int64, 1/256 pixel)
-    with window depths z as record ``k`` and count it in the bands it touches
-    (``counts``). Returns 1 when kept; 0, with nothing written, when it is culled,
-    degenerate or covers no pixel centre."""
-    area2 = (fx2 - fx0) * (fy1 - fy0) - (fy2 - fy0) * (fx1 - fx0)   # interp.edge_value
-    if area2 == 0:
-        return 0
-    # area2 > 0 is counter-clockwise in OpenGL's y-up window coordinates
-    front = (area2 > 0) == ccw_front
-    if (cull == CULL_BACK and not front) or (cull == CULL_FRONT and front):
-        return 0
-    c0 = max(0, -((HALF - min(fx0, fx1, fx2)) // SUBPIXEL))    # ceil((min − 128)/256)
-    c1 = min(width - 1, (max(fx0, fx1, fx2) - HALF) // SUBPIXEL)
-    r0 = max(0, -((HALF - min(fy0, fy1, fy2)) // SUBPIXEL))
-    r1 = min(height - 1, (max(fy0, fy1, fy2) - HALF) // SUBPIXEL)
-    if c0 > c1 or r0 > r1:
-        return 0
-    if area2 < 0:
-        fx1, fx2 = fx2, fx1
-        fy1, fy2 = fy2, fy1
-        z1, z2 = z2, z1
-        area2 = -area2
-    if c1 - c0 <= 1 and r1 - r0 <= 1 and misses_centres(fx0, fy0, fx1, fy1, fx2, fy2, c0, c1,
-                                                          r0, r1):
-        return 0
-    rec_fx[k, 0] = fx0
-    rec_fx[k, 1] = fx1
-    rec_fx[k, 2] = fx2
-    rec_fy[k, 0] = fy0
-    rec_fy[k, 1] = fy1
-    rec_fy[k, 2] = fy2
-    rec_z[k, 0], rec_z[k, 1], rec_z[k, 2] = depth_plane(fx0, fy0, fx1, fy1, fx2, fy2, z0, z1, z2,
-                                                       area2)
-    rec_box[k, 0] = c0
-    rec_box[k, 1] = c1
-    rec_box[k, 2] = r0
-    rec_box[k, 3] = r1
-    rec_face[k] = face
-    for band in range(r0 >> BAND_SHIFT, (r1 >> BAND_SHIFT) + 1):
-        counts[band] += 1
-    return 1
-
-
-@kernel
-def corner_values(xi, yi, xj, yj, px, py, step_x, step_y):
+def corner_values(xi, yi, xj, yj, px, py, right_on, down_on):
     """The biased edge value ``E − bias`` of the directed edge i → j (``raster.
     edge_coefficients``, evaluated relative to vertex i: the same integers) at the centre
-    (px, py), one step right (``step_x``: 0 or 1 column), one step down (``step_y``) and
-    both: returns the four values."""
+    (px, py), one column right, one row down and both (a step is taken where ``right_on``
+    / ``down_on`` is −1, not where it is 0): returns the four values."""
     a = yj - yi
     b = xi - xj
-    bias = 1 - ((a > 0) | ((a == 0) & (xj > xi)))
+    bias = 1 - (np.int64(a > 0) | (np.int64(a == 0) & np.int64(xj > xi)))
     e00 = a * (px - xi) + b * (py - yi) - bias
-    right = (a << 8) if step_x else np.int64(0)     # a·SUBPIXEL: shifts, not products
-    down = (b << 8) if step_y else np.int64(0)
+    right = (a << SUBPIXEL_BITS) & right_on          # a·SUBPIXEL: shifts, not products
+    down = (b << SUBPIXEL_BITS) & down_on
     return e00, e00 + right, e00 + down, e00 + right + down
 
 
-@kernel
-def misses_centres(fx0, fy0, fx1, fy1, fx2, fy2, c0, c1, r0, r1):
-    """True when the triangle of snapped vertices (positive doubled area) covers none of the
-    centres of columns ``c0..c1`` and rows ``r0..r1``, a box of at most 2x2 (the
-    rasterizer's coverage test: ``raster.edge_coefficients``). Small-primitive discard: in a
-    mesh of many triangles per pixel most of them cover no centre at all (the 4M sphere:
-    968k of 2.6M screen triangles, 935k of them in such boxes), and dropping them here saves
-    their slot, their band entries and their raster work."""
-    px = np.int64(c0) * SUBPIXEL + HALF
-    py = np.int64(r0) * SUBPIXEL + HALF
-    sx = c1 > c0
-    sy = r1 > r0
-    a00, a01, a10, a11 = corner_values(fx0, fy0, fx1, fy1, px, py, sx, sy)
-    b00, b01, b10, b11 = corner_values(fx1, fy1, fx2, fy2, px, py, sx, sy)
-    d00, d01, d10, d11 = corner_values(fx2, fy2, fx0, fy0, px, py, sx, sy)
-    # a centre is covered when all three values are >= 0, i.e. their or is; none is when
-    # every or has its sign bit set
-    return ((a00 | b00 | d00) & (a01 | b01 | d01) & (a10 | b10 | d10)
-            & (a11 | b11 | d11)) < 0
-
-
-@kernel
-def depth_plane(fx0, fy0, fx1, fy1, fx2, fy2, z0, z1, z2, area2):
-    """Window depth as a plane over pixel positions through the snapped vertices:
-    (za, zx, zy) with z = za + zx·px + zy·py (screen-linear, as OpenGL requires of z_w)."""
-    x0 = fx0 / SUBPIXEL
-    y0 = fy0 / SUBPIXEL
-    x1 = fx1 / SUBPIXEL
-    y1 = fy1 / SUBPIXEL
-    x2 = fx2 / SUBPIXEL
-    y2 = fy2 / SUBPIXEL
-    area = area2 / (SUBPIXEL * SUBPIXEL)
-    d1 = z1 - z0
-    d2 = z2 - z0
-    zx = ((y0 - y2) * d1 + (y1 - y0) * d2) / area
-    zy = (-(x0 - x2) * d1 - (x1 - x0) * d2) / area
-    return z0 - zx * x0 - zy * y0, zx, zy
+@inline_kernel
+def setup_lanes(lanes_i, lanes_f, n, width, height, cull_back, cull_front, flip):
+    """Set up triangles ``0..n-1`` of the lanes from their snapped window vertices (rows
+    ``X0``..``Y2``: int64, 1/256 pixel) and window depths (``Z0``..``Z2``): oriented to
+    positive doubled area (the vertex rows rewritten), the pixel box (``C0``..``R1``),
+    the covered centres of the box's first 2x2 (``MASK``: bit 2·dr + dc for the centre
+    (c0 + dc, r0 + dr), 0 outside the box), the depth plane (``ZA``, ``ZX``, ``ZY``) and
+    whether to keep it (``KEEP``: 0 when degenerate, culled — ``cull_back``,
+    ``cull_front`` 0/1; ``flip`` 1 when clockwise is front — empty, or a box of at most
+    2x2 with no centre covered: small-primitive discard). Selects, no branches."""
+    for j in range(min(n, SETUP_LANES)):
+        x0 = lanes_i[X0 + j]
+        y0 = lanes_i[Y0 + j]
+        x1 = lanes_i[X1 + j]
+        y1 = lanes_i[Y1 + j]
+        x2 = lanes_i[X2 + j]
+        y2 = lanes_i[Y2 + j]
+        z0 = lanes_f[Z0 + j]
+        z1 = lanes_f[Z1 + j]
+        z2 = lanes_f[Z2 + j]
+        area2 = (x2 - x0) * (y1 - y0) - (y2 - y0) * (x1 - x0)   # interp.edge_value
+        # area2 > 0 is counter-clockwise in OpenGL's y-up window coordinates
+        front = np.int64(area2 > 0) ^ flip
+        culled = ((1 - front) & cull_back) | (front & cull_front)
+        c0 = max(0, -((HALF - min(x0, x1, x2)) >> SUBPIXEL_BITS))   # ceil((min − 128)/256)
+        c1 = min(width - 1, (max(x0, x1, x2) - HALF) >> SUBPIXEL_BITS)
+        r0 = max(0, -((HALF - min(y0, y1, y2)) >> SUBPIXEL_BITS))
+        r1 = min(height - 1, (max(y0, y1, y2) - HALF) >> SUBPIXEL_BITS)
+        swap = area2 < 0
+        xa = x2 if swap else x1
+        x2 = x1 if swap else x2
+        x1 = xa
+        ya = y2 if swap else y1
+        y2 = y1 if swap else y2
+        y1 = ya
+        za = z2 if swap else z1
+        z2 = z1 if swap else z2
+        z1 = za
+        area2 = -area2 if swap else area2
+        px = c0 * SUBPIXEL + HALF
+        py = r0 * SUBPIXEL + HALF
+        right_on = -np.int64(c1 > c0)
+        down_on = -np.int64(r1 > r0)
+        a00, a01, a10, a11 = corner_values(x0, y0, x1, y1, px, py, right_on, down_on)
+        b00, b01, b10, b11 = corner_values(x1, y1, x2, y2, px, py, right_on, down_on)
+        d00, d01, d10, d11 = corner_values(x2, y2, x0, y0, px, py, right_on, down_on)
+        # a centre is covered when its three values are >= 0, i.e. when their or is
+        mask = (np.int64((a00 | b00 | d00) >= 0)
+                | ((np.int64((a01 | b01 | d01) >= 0) & -right_on) << 1)
+                | ((np.int64((a10 | b10 | d10) >= 0) & -down_on) << 2)
+                | ((np.int64((a11 | b11 | d11) >= 0) & (right_on & down_on) & 1) << 3))
+        small = np.int64(c1 - c0 <= 1) & np.int64(r1 - r0 <= 1)
+        lanes_i[KEEP + j] = (np.int64(area2 != 0) & (1 - culled) & np.int64(c0 <= c1)
+                            & np.int64(r0 <= r1) & (np.int64(mask != 0) | (1 - small)))
+        lanes_i[MASK + j] = mask
+        lanes_i[X1 + j] = x1
+        lanes_i[Y1 + j] = y1
+        lanes_i[X2 + j] = x2
+        lanes_i[Y2 + j] = y2
+        lanes_i[C0 + j] = c0
+        lanes_i[C1 + j] = c1
+        lanes_i[R0 + j] = r0
+        lanes_i[R1 + j] = r1
+        # window depth as a plane over pixel positions through the snapped vertices:
+        # z = za + zx·px + zy·py (screen-linear, as OpenGL requires of z_w); not finite
+        # for a degenerate triangle, which is not kept
+        fx0 = x0 / SUBPIXEL
+        fy0 = y0 / SUBPIXEL
+        fx1 = x1 / SUBPIXEL
+        fy1 = y1 / SUBPIXEL
+        fx2 = x2 / SUBPIXEL
+        fy2 = y2 / SUBPIXEL
+        area = area2 / (SUBPIXEL * SUBPIXEL)
+        d1 = z1 - z0
+        d2 = z2 - z0
+        zx = ((fy0 - fy2) * d1 + (fy1 - fy0) * d2) / area
+        zy = (-(fx0 - fx2) * d1 - (fx1 - fx0) * d2) / area
+        lanes_f[ZA + j] = z0 - zx * fx0 - zy * fy0
+        lanes_f[ZX + j] = zx
+        lanes_f[ZY + j] = zy
 
 
 @inline_kernel
-def setup_piece(poly, t, width, height, cull, ccw_front, face, k, rec_face, rec_fx, rec_fy,
-                rec_z, rec_box, counts):
-    """``setup_triangle`` for the fan piece ``poly[0], poly[t], poly[t + 1]`` of a clipped
-    polygon (clip space: divided, mapped and snapped here)."""
-    x0, y0, z0 = window_point(poly[0, 0], poly[0, 1], poly[0, 2], poly[0, 3], width, height)
-    x1, y1, z1 = window_point(poly[t, 0], poly[t, 1], poly[t, 2], poly[t, 3], width, height)
-    x2, y2, z2 = window_point(poly[t + 1, 0], poly[t + 1, 1], poly[t + 1, 2], poly[t + 1, 3],
-                              width, height)
-    return setup_triangle(snap(x0), snap(y0), z0, snap(x1), snap(y1), z1, snap(x2), snap(y2),
-                          z2, width, height, cull, ccw_front, face, k, rec_face, rec_fx, rec_fy,
-                          rec_z, rec_box, counts)
+def store_lane(j, lanes_i, lanes_f, face, k, rec_face, rec_fx, rec_fy, rec_z, rec_box,
+               rec_mask, counts):
+    """Write lane ``j`` (``setup_lanes``) as record ``k`` of face id ``face`` and add it to
+    the band ``counts`` when kept. The record is written whatever the outcome; returns 1
+    when kept, else 0 (the caller then reuses slot k)."""
+    k = np.uint64(k)                            # unsigned: no negative-index checks
+    rec_fx[k, 0] = lanes_i[X0 + j]
+    rec_fx[k, 1] = lanes_i[X1 + j]
+    rec_fx[k, 2] = lanes_i[X2 + j]
+    rec_fy[k, 0] = lanes_i[Y0 + j]
+    rec_fy[k, 1] = lanes_i[Y1 + j]
+    rec_fy[k, 2] = lanes_i[Y2 + j]
+    rec_z[k, 0] = lanes_f[ZA + j]
+    rec_z[k, 1] = lanes_f[ZX + j]
+    rec_z[k, 2] = lanes_f[ZY + j]
+    r0 = lanes_i[R0 + j]
+    r1 = lanes_i[R1 + j]
+    rec_box[k, 0] = lanes_i[C0 + j]
+    rec_box[k, 1] = lanes_i[C1 + j]
+    rec_box[k, 2] = r0
+    rec_box[k, 3] = r1
+    rec_mask[k] = lanes_i[MASK + j]
+    rec_face[k] = face
+    keep = lanes_i[KEEP + j]
+    for band in range(r0 >> BAND_SHIFT, (r1 >> BAND_SHIFT) + 1):    # none when r0 > r1
+        counts[np.uint64(band)] += keep
+    return keep
+
+
+@inline_kernel
+def cull_flags(cull, ccw_front):
+    """``setup_lanes``'s (cull_back, cull_front, flip) for the cull mode and front face."""
+    return np.int64(cull == CULL_BACK), np.int64(cull == CULL_FRONT), np.int64(not ccw_front)
 
 
 @inline_kernel
@@ -179,57 +212,71 @@ def clipped_polygon(faces, f, clip, guard, needs, poly, scratch):
     return clip_polygon(poly, 3, scratch, guard, needs)
 
 
-@kernel
+@fragment_kernel
 def setup_faces(faces, f0, f1, base, clip, codes, win_xy, win_z, guard, width, height, cull,
-                ccw_front, poly, scratch, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
+                ccw_front, poly, scratch, lanes_i, lanes_f, rec_face, rec_fx, rec_fy, rec_z,
+                rec_box, rec_mask, counts):
     """First pass over faces ``f0..f1-1`` (rows of ``faces``, which start at face id
-    ``base`` of the mesh), records compacted from slot f0 on: trivial reject from the
-    outcodes, then a face that needs no clipping is set up from the vertex stage's snapped
-    window coordinates ``win_xy``, ``win_z``, and a face that needs clipping (and keeps a
-    polygon) takes a slot marked -2. ``counts`` (bands,) receives the band counts. Returns
-    (slots taken, triangles kept, pieces the clipped faces yield: the records
-    ``setup_clipped`` will write at most)."""
+    ``base`` of the mesh), records compacted from slot f0 on, ``SETUP_LANES`` faces at a
+    time: trivial reject from the outcodes, then a face that needs no clipping is set up
+    (``setup_lanes``) from the vertex stage's snapped window coordinates ``win_xy``,
+    ``win_z``, and a face that needs clipping (and keeps a polygon) takes a slot marked -2.
+    ``counts`` (bands,) receives the band counts. Returns (slots taken, triangles kept,
+    pieces the clipped faces yield: the records ``setup_clipped`` will write at most)."""
+    cull_back, cull_front, flip = cull_flags(cull, ccw_front)
+    n_lanes = SETUP_LANES
     pieces = 0
     kept = 0
     k = f0
-    for f in range(f0, f1):
-        c0 = codes[faces[f, 0]]
-        c1 = codes[faces[f, 1]]
-        c2 = codes[faces[f, 2]]
-        needs = (c0 | c1 | c2) & 63
-        if c0 & c1 & c2:                      # all three outside one plane
-            continue
-        if needs == 0:
-            i0 = faces[f, 0]
-            i1 = faces[f, 1]
-            i2 = faces[f, 2]
-            taken = setup_triangle(
-                np.int64(win_xy[i0, 0]), np.int64(win_xy[i0, 1]), win_z[i0],
-                np.int64(win_xy[i1, 0]), np.int64(win_xy[i1, 1]), win_z[i1],
-                np.int64(win_xy[i2, 0]), np.int64(win_xy[i2, 1]), win_z[i2],
-                width, height, cull, ccw_front, base + f, k, rec_face, rec_fx, rec_fy, rec_z,
-                rec_box, counts)
-            kept += taken
-            k += taken
-            continue
-        n = clipped_polygon(faces, f, clip, guard, needs, poly, scratch)
-        if n >= 3:
-            rec_face[k] = CLIPPED
-            rec_box[k, 0] = 0
-            rec_box[k, 1] = 0
-            rec_box[k, 2] = f
-            k += 1
-            pieces += n - 2
+    for g in range(f0, f1, n_lanes):
+        n = min(n_lanes, f1 - g)
+        for j in range(n):
+            i0 = np.uint64(faces[g + j, 0])     # unsigned: indexing without the check
+            i1 = np.uint64(faces[g + j, 1])     # for negative indices (the faces are
+            i2 = np.uint64(faces[g + j, 2])     # validated: 0 <= index < vertices)
+            lanes_i[X0 + j] = win_xy[i0, 0]
+            lanes_i[Y0 + j] = win_xy[i0, 1]
+            lanes_i[X1 + j] = win_xy[i1, 0]
+            lanes_i[Y1 + j] = win_xy[i1, 1]
+            lanes_i[X2 + j] = win_xy[i2, 0]
+            lanes_i[Y2 + j] = win_xy[i2, 1]
+            lanes_f[Z0 + j] = win_z[i0]
+            lanes_f[Z1 + j] = win_z[i1]
+            lanes_f[Z2 + j] = win_z[i2]
+            c0 = codes[i0]
+            c1 = codes[i1]
+            c2 = codes[i2]
+            # bit 6 on: all three outside one plane; bits 0-5: the planes to clip against
+            lanes_i[CODES + j] = (np.int64((c0 & c1 & c2) != 0) << 6) | ((c0 | c1 | c2) & 63)
+        setup_lanes(lanes_i, lanes_f, n, width, height, cull_back, cull_front, flip)
+        for j in range(n):
+            code = lanes_i[CODES + j]
+            if code == 0:
+                taken = store_lane(j, lanes_i, lanes_f, base + g + j, k, rec_face, rec_fx,
+                                   rec_fy, rec_z, rec_box, rec_mask, counts)
+                kept += taken
+                k += taken
+            elif code < 64:
+                n_poly = clipped_polygon(faces, g + j, clip, guard, code, poly, scratch)
+                if n_poly >= 3:
+                    rec_face[k] = CLIPPED
+                    rec_box[k, 0] = 0
+                    rec_box[k, 1] = 0
+                    rec_box[k, 2] = g + j
+                    k += 1
+                    pieces += n_poly - 2
     return k - f0, kept, pieces
 
 
-@kernel
+@fragment_kernel
 def setup_clipped(faces, k0, k1, base, p0, clip, codes, guard, width, height, cull, ccw_front,
-                  poly, scratch, rec_face, rec_fx, rec_fy, rec_z, rec_box, counts):
+                  poly, scratch, lanes_i, lanes_f, rec_face, rec_fx, rec_fy, rec_z, rec_box,
+                  rec_mask, counts):
     """Second pass over slots ``k0..k1-1`` (a chunk's slots from ``setup_faces``; face ids
     from ``base``): the fan of pieces of every slot marked -2, compacted, as records from
     ``p0`` on (``rec_box[k, :2]`` = where they start, how many were kept). Returns how many
     pieces were kept."""
+    cull_back, cull_front, flip = cull_flags(cull, ccw_front)
     p = p0
     for k in range(k0, k1):
         if rec_face[k] != CLIPPED:
@@ -237,10 +284,19 @@ def setup_clipped(faces, k0, k1, base, p0, clip, codes, guard, width, height, cu
         f = rec_box[k, 2]
         needs = (codes[faces[f, 0]] | codes[faces[f, 1]] | codes[faces[f, 2]]) & 63
         n = clipped_polygon(faces, f, clip, guard, needs, poly, scratch)
+        for t in range(n - 2):                   # the fan poly[0], poly[t + 1], poly[t + 2]
+            for v in range(3):
+                q = 0 if v == 0 else t + v
+                x, y, z = window_point(poly[q, 0], poly[q, 1], poly[q, 2], poly[q, 3], width,
+                                       height)
+                lanes_i[X0 + 2 * v * SETUP_LANES + t] = snap(x)
+                lanes_i[Y0 + 2 * v * SETUP_LANES + t] = snap(y)
+                lanes_f[Z0 + v * SETUP_LANES + t] = z
+        setup_lanes(lanes_i, lanes_f, n - 2, width, height, cull_back, cull_front, flip)
         rec_box[k, 0] = p
         for t in range(n - 2):
-            p += setup_piece(poly, t + 1, width, height, cull, ccw_front, base + f, p,
-                             rec_face, rec_fx, rec_fy, rec_z, rec_box, counts)
+            p += store_lane(t, lanes_i, lanes_f, base + f, p, rec_face, rec_fx, rec_fy, rec_z,
+                            rec_box, rec_mask, counts)
         rec_box[k, 1] = p - rec_box[k, 0]
     return p - p0
 
