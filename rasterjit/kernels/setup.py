@@ -62,9 +62,10 @@ def window_point(x, y, z, w, width, height):
 # scalar version (one triangle at a time, a branch per outcome) took 26 ns a face on the 4M
 # sphere, 37 ns with the small-primitive test.
 SETUP_LANES = 64
-LANE_ROWS = 13          # where each row starts in the flat lane arrays: constant offsets, so
+LANE_ROWS = 14          # where each row starts in the flat lane arrays: constant offsets, so
 LANE_FLOAT_ROWS = 6     # LLVM sees that the rows do not overlap and vectorizes
-X0, Y0, X1, Y1, X2, Y2, C0, C1, R0, R1, KEEP, MASK, CODES = range(0, 13 * SETUP_LANES, SETUP_LANES)
+X0, Y0, X1, Y1, X2, Y2, C0, C1, R0, R1, KEEP, MASK, CODES, ORDER = range(0, 14 * SETUP_LANES,
+                                                                        SETUP_LANES)
 Z0, Z1, Z2, ZA, ZX, ZY = range(0, 6 * SETUP_LANES, SETUP_LANES)
 
 
@@ -249,14 +250,22 @@ def setup_faces(faces, f0, f1, base, clip, codes, win_xy, win_z, guard, width, h
             # bit 6 on: all three outside one plane; bits 0-5: the planes to clip against
             lanes_i[CODES + j] = (np.int64((c0 & c1 & c2) != 0) << 6) | ((c0 | c1 | c2) & 63)
         setup_lanes(lanes_i, lanes_f, n, width, height, cull_back, cull_front, flip)
+        # the lanes that take a slot, in order (branch-free): kept triangles and faces to
+        # clip; the others cost nothing more (most faces of a mesh of many triangles per
+        # pixel: the 14M dragon keeps 1 in 14)
+        n_taken = 0
         for j in range(n):
             code = lanes_i[CODES + j]
-            if code == 0:
-                taken = store_lane(j, lanes_i, lanes_f, base + g + j, k, rec_face, rec_fx,
+            lanes_i[ORDER + n_taken] = j
+            n_taken += ((code == 0) & (lanes_i[KEEP + j] != 0)) | ((code != 0) & (code < 64))
+        for e in range(n_taken):
+            j = lanes_i[ORDER + e]
+            if lanes_i[CODES + j] == 0:
+                kept += store_lane(j, lanes_i, lanes_f, base + g + j, k, rec_face, rec_fx,
                                    rec_fy, rec_z, rec_box, rec_mask, counts)
-                kept += taken
-                k += taken
-            elif code < 64:
+                k += 1
+            else:
+                code = lanes_i[CODES + j]
                 n_poly = clipped_polygon(faces, g + j, clip, guard, code, poly, scratch)
                 if n_poly >= 3:
                     rec_face[k] = CLIPPED
