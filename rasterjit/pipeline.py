@@ -371,8 +371,7 @@ class _DrawState:
         n = self.mesh.n_vertices
         self.variant, self.dir_lights, self.rgba = self.shade_variant()
         self.clip = self._buffer("clip", (n, 4))
-        self.codes = self._buffer("codes", n, np.int32)
-        self.win_xy = self._buffer("win_xy", (n, 2), np.int32)
+        self.screen = self._buffer("screen", (n, 3), np.int32)    # x, y, outcode
         self.win_z = self._buffer("win_z", n)
         use_normals = self.mode in (GOURAUD, PHONG)
         # eye-space positions: for the view vector and point lights (not unlit, Lambert,
@@ -386,8 +385,8 @@ class _DrawState:
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3),
                                         np.float32)
         self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
-                 self.width, self.height, normals, self.nmat, self.clip, self.codes, self.win_xy,
-                 self.win_z, self.eye, self.eye_normals, self.chunks, items=(n, _MIN_VERTICES))
+                 self.width, self.height, normals, self.nmat, self.clip, self.screen, self.win_z,
+                 self.eye, self.eye_normals, self.chunks, items=(n, _MIN_VERTICES))
         self.colors = (self.mesh.colors if self.mesh.colors is not None
                        else np.zeros((0, 4), np.float32))
         self.vertex_rgba = np.zeros((0, 4))
@@ -412,11 +411,11 @@ class _DrawState:
         n_bands = (self.height + BAND_ROWS - 1) // BAND_ROWS
         self.counts = self._buffer("counts", (self.chunks, n_bands), np.int64)
         self._records(m + 64 + m // 64)
-        args = (faces, f0, self.clip, self.codes, self.guard, self.width, self.height,
+        args = (faces, f0, self.clip, self.screen, self.guard, self.width, self.height,
                 CULL_MODES[self.pipe.cull], self.pipe.front_face == "ccw")
         result = np.zeros((self.chunks, 3), np.int64)
-        self.run(parallel.setup_stage, faces, f0, self.clip, self.codes, self.win_xy,
-                 self.win_z, *args[4:], *self.records, self.rec_mask, self.counts, result,
+        self.run(parallel.setup_stage, faces, f0, self.clip, self.screen, self.win_z, *args[4:],
+                 *self.records, self.rec_mask, self.counts, result,
                  items=(m, _MIN_FACES))
         self.slots = result[:, 0].copy()             # each chunk's slots
         self.n_records = int(result[:, 1].sum())     # screen triangles kept

@@ -72,7 +72,7 @@ def clear_stage(t, n_workers, color, rgba, depth, value, n_chunks):
 
 @kernel
 def vertex_stage(t, n_workers, positions, mvp, mv, guard, width, height, normals, nmat, clip,
-                 codes, win_xy, win_z, eye, eye_normals, n_chunks):
+                 screen, win_z, eye, eye_normals, n_chunks):
     """Clip positions, outcodes, snapped window positions and, when ``eye`` / ``normals``
     have rows, eye positions and eye normals, by chunks."""
     n = positions.shape[0]
@@ -80,7 +80,7 @@ def vertex_stage(t, n_workers, positions, mvp, mv, guard, width, height, normals
         v0 = chunk * n // n_chunks
         v1 = (chunk + 1) * n // n_chunks
         transform_positions(positions[v0:v1], mvp, guard, width, height, clip[v0:v1],
-                            codes[v0:v1], win_xy[v0:v1], win_z[v0:v1])
+                            screen[v0:v1], win_z[v0:v1])
         if eye.shape[0] == n:
             transform_eye(positions[v0:v1], mv, eye[v0:v1])
         if normals.shape[0] == n:
@@ -101,7 +101,7 @@ def lighting_stage(t, n_workers, eye, normals, colors, has_colors, material, lig
 
 
 @kernel
-def setup_stage(t, n_workers, faces, base, clip, codes, win_xy, win_z, guard, width, height,
+def setup_stage(t, n_workers, faces, base, clip, screen, win_z, guard, width, height,
                 cull, ccw_front, rec_face, rec_fx, rec_fy, rec_z, rec_box, rec_mask, counts,
                 result):
     """First setup pass over ``faces`` (a batch: the mesh's faces from id ``base`` on):
@@ -117,8 +117,8 @@ def setup_stage(t, n_workers, faces, base, clip, codes, win_xy, win_z, guard, wi
     for chunk in range(t, n_chunks, n_workers):
         counts[chunk, :] = 0
         slots, kept, pieces = setup_faces(faces, chunk * m // n_chunks,
-                                          (chunk + 1) * m // n_chunks, base, clip, codes,
-                                          win_xy, win_z, guard, width, height, cull, ccw_front,
+                                          (chunk + 1) * m // n_chunks, base, clip, screen,
+                                          win_z, guard, width, height, cull, ccw_front,
                                           poly, scratch, lanes_i, lanes_f, rec_face, rec_fx,
                                           rec_fy, rec_z, rec_box, rec_mask, counts[chunk])
         result[chunk, 0] = slots
@@ -128,7 +128,7 @@ def setup_stage(t, n_workers, faces, base, clip, codes, win_xy, win_z, guard, wi
 
 
 @kernel
-def clipped_stage(t, n_workers, faces, base, clip, codes, guard, width, height, cull,
+def clipped_stage(t, n_workers, faces, base, clip, screen, guard, width, height, cull,
                   ccw_front, slots, starts, rec_face, rec_fx, rec_fy, rec_z, rec_box, rec_mask,
                   counts):
     """Second setup pass (only when faces were clipped): chunk ``i`` (its ``slots[i]``
@@ -143,7 +143,7 @@ def clipped_stage(t, n_workers, faces, base, clip, codes, guard, width, height, 
     lanes_f = np.empty(LANE_FLOAT_ROWS * SETUP_LANES)
     for chunk in range(t, n_chunks, n_workers):
         k0 = chunk * m // n_chunks
-        kept += setup_clipped(faces, k0, k0 + slots[chunk], base, starts[chunk], clip, codes,
+        kept += setup_clipped(faces, k0, k0 + slots[chunk], base, starts[chunk], clip, screen,
                               guard, width, height, cull, ccw_front, poly, scratch, lanes_i,
                               lanes_f, rec_face, rec_fx, rec_fy, rec_z, rec_box, rec_mask,
                               counts[chunk])

@@ -214,15 +214,15 @@ def clipped_polygon(faces, f, clip, guard, needs, poly, scratch):
 
 
 @fragment_kernel
-def setup_faces(faces, f0, f1, base, clip, codes, win_xy, win_z, guard, width, height, cull,
+def setup_faces(faces, f0, f1, base, clip, screen, win_z, guard, width, height, cull,
                 ccw_front, poly, scratch, lanes_i, lanes_f, rec_face, rec_fx, rec_fy, rec_z,
                 rec_box, rec_mask, counts):
     """First pass over faces ``f0..f1-1`` (rows of ``faces``, which start at face id
     ``base`` of the mesh), records compacted from slot f0 on, ``SETUP_LANES`` faces at a
     time: trivial reject from the outcodes, then a face that needs no clipping is set up
-    (``setup_lanes``) from the vertex stage's snapped window coordinates ``win_xy``,
-    ``win_z``, and a face that needs clipping (and keeps a polygon) takes a slot marked -2.
-    ``counts`` (bands,) receives the band counts. Returns (slots taken, triangles kept,
+    (``setup_lanes``) from the vertex stage's snapped window coordinates and outcodes
+    (``screen``) and window depths (``win_z``), and a face that needs clipping (and keeps a
+    polygon) takes a slot marked -2. ``counts`` (bands,) receives the band counts. Returns (slots taken, triangles kept,
     pieces the clipped faces yield: the records ``setup_clipped`` will write at most)."""
     cull_back, cull_front, flip = cull_flags(cull, ccw_front)
     n_lanes = SETUP_LANES
@@ -235,18 +235,18 @@ def setup_faces(faces, f0, f1, base, clip, codes, win_xy, win_z, guard, width, h
             i0 = np.uint64(faces[g + j, 0])     # unsigned: indexing without the check
             i1 = np.uint64(faces[g + j, 1])     # for negative indices (the faces are
             i2 = np.uint64(faces[g + j, 2])     # validated: 0 <= index < vertices)
-            lanes_i[X0 + j] = win_xy[i0, 0]
-            lanes_i[Y0 + j] = win_xy[i0, 1]
-            lanes_i[X1 + j] = win_xy[i1, 0]
-            lanes_i[Y1 + j] = win_xy[i1, 1]
-            lanes_i[X2 + j] = win_xy[i2, 0]
-            lanes_i[Y2 + j] = win_xy[i2, 1]
+            lanes_i[X0 + j] = screen[i0, 0]
+            lanes_i[Y0 + j] = screen[i0, 1]
+            lanes_i[X1 + j] = screen[i1, 0]
+            lanes_i[Y1 + j] = screen[i1, 1]
+            lanes_i[X2 + j] = screen[i2, 0]
+            lanes_i[Y2 + j] = screen[i2, 1]
             lanes_f[Z0 + j] = win_z[i0]
             lanes_f[Z1 + j] = win_z[i1]
             lanes_f[Z2 + j] = win_z[i2]
-            c0 = codes[i0]
-            c1 = codes[i1]
-            c2 = codes[i2]
+            c0 = screen[i0, 2]
+            c1 = screen[i1, 2]
+            c2 = screen[i2, 2]
             # bit 6 on: all three outside one plane; bits 0-5: the planes to clip against
             lanes_i[CODES + j] = (np.int64((c0 & c1 & c2) != 0) << 6) | ((c0 | c1 | c2) & 63)
         setup_lanes(lanes_i, lanes_f, n, width, height, cull_back, cull_front, flip)
@@ -278,7 +278,7 @@ def setup_faces(faces, f0, f1, base, clip, codes, win_xy, win_z, guard, width, h
 
 
 @fragment_kernel
-def setup_clipped(faces, k0, k1, base, p0, clip, codes, guard, width, height, cull, ccw_front,
+def setup_clipped(faces, k0, k1, base, p0, clip, screen, guard, width, height, cull, ccw_front,
                   poly, scratch, lanes_i, lanes_f, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                   rec_mask, counts):
     """Second pass over slots ``k0..k1-1`` (a chunk's slots from ``setup_faces``; face ids
@@ -291,7 +291,7 @@ def setup_clipped(faces, k0, k1, base, p0, clip, codes, guard, width, height, cu
         if rec_face[k] != CLIPPED:
             continue
         f = rec_box[k, 2]
-        needs = (codes[faces[f, 0]] | codes[faces[f, 1]] | codes[faces[f, 2]]) & 63
+        needs = (screen[faces[f, 0], 2] | screen[faces[f, 1], 2] | screen[faces[f, 2], 2]) & 63
         n = clipped_polygon(faces, f, clip, guard, needs, poly, scratch)
         for t in range(n - 2):                   # the fan poly[0], poly[t + 1], poly[t + 2]
             for v in range(3):

@@ -18,11 +18,13 @@ from .setup import window_point
 
 
 @kernel
-def transform_positions(positions, mvp, guard, width, height, clip, codes, win_xy, win_z):
+def transform_positions(positions, mvp, guard, width, height, clip, screen, win_z):
     """For the vertices of ``positions`` (V, 3): clip coordinates into ``clip`` (V, 4)
-    float64 and clip outcodes into ``codes``; for a vertex inside every clip plane also its
-    snapped window position into ``win_xy`` (V, 2) int32 and window depth into ``win_z``
-    (V,) (0 and an unspecified depth for the others: setup clips their faces).
+    float64, and into ``screen`` (V, 3) int32 the snapped window position (x, y) and the
+    clip outcode; window depth into ``win_z`` (V,). The window position is (0, 0) and the
+    depth unspecified for a vertex outside a clip plane (setup clips its faces). Position
+    and outcode share a row: setup reads them together, one cache line a vertex less (the
+    14M dragon's vertices are far apart in memory).
 
     Flat 1-D indexing and the matrix held in scalars (not reloaded after every store) keep
     the loop tight, and the window point is computed for every vertex then selected, with
@@ -33,7 +35,7 @@ def transform_positions(positions, mvp, guard, width, height, clip, codes, win_x
     m30, m31, m32, m33 = mvp[3, 0], mvp[3, 1], mvp[3, 2], mvp[3, 3]
     pos = positions.reshape(-1)
     out = clip.reshape(-1)
-    xy = win_xy.reshape(-1)
+    xyc = screen.reshape(-1)
     for i in range(positions.shape[0]):
         x = float(pos[3 * i])
         y = float(pos[3 * i + 1])
@@ -47,11 +49,11 @@ def transform_positions(positions, mvp, guard, width, height, clip, codes, win_x
         out[4 * i + 2] = cz
         out[4 * i + 3] = cw
         code = outcode(guard, cx, cy, cz, cw)
-        codes[i] = code
         inside = code & 63 == 0
         wx, wy, wz = window_point(cx, cy, cz, cw, width, height)
-        xy[2 * i] = np.int32(snap(wx if inside else 0.0))
-        xy[2 * i + 1] = np.int32(snap(wy if inside else 0.0))
+        xyc[3 * i] = np.int32(snap(wx if inside else 0.0))
+        xyc[3 * i + 1] = np.int32(snap(wy if inside else 0.0))
+        xyc[3 * i + 2] = code
         win_z[i] = wz
 
 
