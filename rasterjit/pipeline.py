@@ -40,7 +40,7 @@ _NO_TEXELS.setflags(write=False)               # both share one compiled signatu
 _NO_TABLE.setflags(write=False)
 CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
 # A mesh of up to _ONE_BATCH_MAX faces is set up, binned and rasterized in one go; a larger
-# one in ceil(M / _BATCH_FACES) equal batches of faces: the records (68 bytes a slot) and
+# one in ceil(M / _BATCH_FACES) equal batches of faces: the records (69 bytes a slot) and
 # band lists are sized to a batch, not to the mesh; depth and visible ids carry over from
 # batch to batch and shading runs once, so images are those of one batch. Measured
 # (2026-12-13, quiet machine, fastest of 8): the 4M sphere 139 ms in one batch, 158 ms in

@@ -11,8 +11,11 @@ A screen triangle is a record at index k of these arrays (the "records"):
 ``rec_box[k, 1]`` records from ``rec_box[k, 0]`` on), ``rec_fx[k]``, ``rec_fy[k]``
 its snapped vertices (int32: the guard band keeps them below 2**27 in magnitude), oriented
 to positive doubled area, ``rec_z[k]`` = (za, zx, zy) with window depth
-``z = za + zx·px + zy·py`` at pixel position (px, py), and ``rec_box[k]`` = (c0, c1, r0, r1),
-the inclusive pixel columns and rows its centres can touch, clipped to the viewport.
+``z = za + zx·px + zy·py`` at pixel position (px, py), ``rec_box[k]`` = (c0, c1, r0, r1),
+the inclusive pixel columns and rows its centres can touch, clipped to the viewport, and
+``rec_mask[k]``, for a box of at most 2x2, which of its centres the triangle covers (bit
+2·dr + dc for the centre (c0 + dc, r0 + dr)), so the "less" rasterizer need not evaluate
+its edges.
 
 A draw may set up its faces in batches (consecutive runs of faces, each set up, binned and
 rasterized before the next, so the records only need room for one batch); ``rec_face`` holds
@@ -21,9 +24,12 @@ the mesh's face id.
 Setup is one pass over the faces for the common case. The faces are split into chunks;
 chunk ``[f0, f1)`` writes its records compacted from slot f0 on, in submission order: a
 triangle that survives rejection, culling, the empty-box test and the small-primitive test
-(``misses_centres``) takes the chunk's next free slot, so rejected triangles leave no holes
-for binning and rasterization to skip. The band counts of
-the binning stage are added on the way. A face that needs clipping takes a slot marked -2
+(a box of at most 2x2 with no centre covered: in a mesh of many triangles per pixel many
+triangles with a non-empty box still cover no centre — 935k of the 4M sphere's 2.6M, 1.67M
+of the 14M dragon's 2.64M) takes the chunk's next free slot, so rejected triangles leave no holes
+for binning and rasterization to skip. The faces go through in lanes of ``SETUP_LANES``
+(below): gathered, set up in one vectorized loop, then written out. The band counts of the
+binning stage are added on the way. A face that needs clipping takes a slot marked -2
 (``rec_box[k, 2]`` = its face within the batch) and its pieces are counted; only when there
 are any does a second pass (``setup_clipped``) clip those faces again and write their fans,
 compacted too, into slots after the faces. Binning expands a -2 slot into its pieces where
