@@ -276,15 +276,14 @@ def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
         e1 = a1 * px0 + b1 * py + k1
         e2 = a2 * px0 + b2 * py + k2
         zrow = za + zx * (c0 + 0.5) + zy * (r + 0.5)
-        base = (r - row_min) * width + c0
-        row = vis[base:base + n]
-        for i in range(n):
+        base = np.uint64((r - row_min) * width + c0)    # unsigned, and no view: no index
+        for i in range(n):                              # fix-ups in the row's set-up
             inside = ((e0 + step0 * i) | (e1 + step1 * i) | (e2 + step2 * i)) >= 0
             word = depth_word(zrow + zx * i, idp1)
             new = word if inside & (i < w) else NO_WORD
-            old = row[i]
+            old = vis[base + np.uint64(i)]
             passed += new < old
-            row[i] = min(new, old)
+            vis[base + np.uint64(i)] = min(new, old)
     return passed
 
 
@@ -299,14 +298,14 @@ def small_words(row0, row1, box_r0, c0, mask, za, zx, zy, idp1, vis, width, row_
     for r in range(row0, row1 + 1):
         bits = mask >> (2 * (r - box_r0))
         zrow = za + zx * (c0 + 0.5) + zy * (r + 0.5)
-        base = (r - row_min) * width + c0
+        base = np.uint64((r - row_min) * width + c0)
         new0 = depth_word(zrow, idp1) if bits & 1 else NO_WORD
         new1 = depth_word(zrow + zx, idp1) if bits & 2 else NO_WORD
         old0 = vis[base]
-        old1 = vis[base + 1]
+        old1 = vis[base + np.uint64(1)]
         passed += (new0 < old0) + (new1 < old1)
         vis[base] = min(new0, old0)
-        vis[base + 1] = min(new1, old1)
+        vis[base + np.uint64(1)] = min(new1, old1)
     return passed
 
 
@@ -373,13 +372,12 @@ def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
             zrow = za + zx * (lo + 0.5) + zy * (r + 0.5)
             n = hi - lo + 1
             lanes = (n + 3) & ~3
-            base = (r - row_min) * width + lo
-            row = vis[base:base + lanes]
+            base = np.uint64((r - row_min) * width + lo)
             for i in range(lanes):
                 new = depth_word(zrow + zx * i, idp1) if i < n else NO_WORD
-                old = row[i]
+                old = vis[base + np.uint64(i)]
                 passed += new < old
-                row[i] = min(new, old)
+                vis[base + np.uint64(i)] = min(new, old)
         q0, e0 = edge_step(q0, e0, d0, m0, s0, t0)
         q1, e1 = edge_step(q1, e1, d1, m1, s1, t1)
         q2, e2 = edge_step(q2, e2, d2, m2, s2, t2)
