@@ -173,6 +173,30 @@ def test_exact_tiny_grids_every_edge_orientation():
             assert np.array_equal(pipe.color[:, :, 0] > 0, want), order
 
 
+def test_small_triangles_match_the_2d_rule_exactly():
+    # Triangles within a pixel or two: setup decides which centres a box of at most 2x2
+    # covers, drops the triangle when none (small-primitive discard), and the "less"
+    # rasterizer depth-tests just those centres. Vertices on an eighth-pixel grid put edges
+    # through centres (the tie rule); each later triangle is nearer, so every covered
+    # centre passes and the last triangle covering a pixel owns it.
+    size = 16
+    pipe = rj.Pipeline(size, size, background=(0, 0, 0, 0))
+    pipe.projection = rj.ortho(0, size, size, 0, -1, 1)
+    rng = np.random.default_rng(31)
+    n = 3000
+    tris = np.round((rng.uniform(0, size, (n, 1, 2)) + rng.uniform(-1.2, 1.2, (n, 3, 2))) * 8) / 8
+    z = np.repeat(np.linspace(-0.9, 0.9, n)[:, None, None], 3, axis=1)   # larger z: nearer
+    fragments = pipe.draw(face_colored_mesh(np.concatenate([tris, z], axis=2)), shading="unlit")
+    cover = [ref.triangle_coverage(t, size, size) for t in tris]
+    want = np.full((size, size), -1)
+    for i, c in enumerate(cover):
+        want[c] = i
+    assert fragments == sum(int(c.sum()) for c in cover)
+    np.testing.assert_array_equal(face_ids(pipe), want)
+    covering = sum(bool(c.any()) for c in cover)
+    assert covering <= pipe.stats["triangles"] < n      # some were dropped, none that covers
+
+
 def test_watertight_grid_covers_every_pixel_once():
     # 200x200 quads (80k triangles) exactly covering the view: with depth "always" every
     # fragment passes, so W·H fragments and no empty pixel means exactly one hit per pixel

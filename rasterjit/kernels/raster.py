@@ -7,7 +7,8 @@ a centre is inside when ``E_i − bias_i ≥ 0`` for all three edges. Paths by b
 (DESIGN.md, measured lessons):
 
 * small triangles (box at most 2x2, "less" with depth writes): setup already found which
-  centres they cover (``setup.centre_mask``), so only those centres are depth tested;
+  centres they cover (``rec_mask``, from ``setup.setup_lanes``), so only those centres are
+  depth tested;
 * tiny triangles (bounding box at most ``TINY_COLUMNS`` wide): every centre of the box is
   tested branch-free, the three biased edge values stepped by their x increments and
   or-ed together (a negative value sets the sign bit);
@@ -290,7 +291,7 @@ def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
 @inline_kernel
 def small_words(row0, row1, box_r0, c0, mask, za, zx, zy, idp1, vis, width, row_min):
     """Rows ``row0..row1`` of a box of at most 2x2 (first row ``box_r0``, first column
-    ``c0``) whose covered centres are the bits of ``mask`` (``setup.centre_mask``): the
+    ``c0``) whose covered centres are the bits of ``mask`` (``setup.setup_lanes``): the
     depth steps of ``tiny_words`` (``zrow + zx·i``), two lanes a row (a lane outside the box
     has no bit: it rewrites its word, which is in the buffer: ``VIS_PAD``). Returns
     fragments that passed."""
