@@ -37,10 +37,11 @@ def snap(value):
 @inline_kernel
 def edge_bias(x0, y0, x1, y1):
     """0 for an edge whose centres belong to the triangle (left or bottom edge of a triangle
-    with positive area in y-down coordinates), 1 otherwise: ``inside ⟺ E − bias ≥ 0``."""
+    with positive area in y-down coordinates), 1 otherwise: ``inside ⟺ E − bias ≥ 0``.
+    Bitwise, without branches (it runs in setup's vectorized loop)."""
     dy = y1 - y0
     dx = x1 - x0
-    return 0 if dy > 0 or (dy == 0 and dx > 0) else 1
+    return 1 - (np.int64(dy > 0) | (np.int64(dy == 0) & np.int64(dx > 0)))
 
 
 @inline_kernel

@@ -58,7 +58,7 @@ import math
 import numpy as np
 
 from .._jit import fragment_kernel, inline_kernel, kernel
-from .interp import HALF, SUBPIXEL
+from .interp import HALF, SUBPIXEL, edge_bias
 
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
 DEPTH_LESS = 1
@@ -99,8 +99,7 @@ def edge_coefficients(xi, yi, xj, yj):
     triangle (its centres belong to the triangle), else 1."""
     a = yj - yi
     b = xi - xj
-    bias = 1 - ((a > 0) | ((a == 0) & (xj > xi)))     # bitwise: no branches
-    return a, b, -xi * a - yi * b - bias
+    return a, b, -xi * a - yi * b - edge_bias(xi, yi, xj, yj)
 
 
 @inline_kernel

@@ -42,7 +42,7 @@ import numpy as np
 from .._jit import fragment_kernel, inline_kernel, kernel
 from .bin import BAND_SHIFT
 from .clip import clip_polygon
-from .interp import HALF, SUBPIXEL, SUBPIXEL_BITS, snap
+from .interp import HALF, SUBPIXEL, SUBPIXEL_BITS, edge_bias, snap
 
 CULL_NONE = 0
 CULL_BACK = 1
@@ -83,8 +83,7 @@ def corner_values(xi, yi, xj, yj, px, py, right_on, down_on):
     / ``down_on`` is −1, not where it is 0): returns the four values."""
     a = yj - yi
     b = xi - xj
-    bias = 1 - (np.int64(a > 0) | (np.int64(a == 0) & np.int64(xj > xi)))
-    e00 = a * (px - xi) + b * (py - yi) - bias
+    e00 = a * (px - xi) + b * (py - yi) - edge_bias(xi, yi, xj, yj)
     right = (a << SUBPIXEL_BITS) & right_on          # a·SUBPIXEL: shifts, not products
     down = (b << SUBPIXEL_BITS) & down_on
     return e00, e00 + right, e00 + down, e00 + right + down
@@ -228,8 +227,9 @@ def setup_faces(faces, f0, f1, base, clip, screen, win_z, guard, width, height, 
     time: trivial reject from the outcodes, then a face that needs no clipping is set up
     (``setup_lanes``) from the vertex stage's snapped window coordinates and outcodes
     (``screen``) and window depths (``win_z``), and a face that needs clipping (and keeps a
-    polygon) takes a slot marked -2. ``counts`` (bands,) receives the band counts. Returns (slots taken, triangles kept,
-    pieces the clipped faces yield: the records ``setup_clipped`` will write at most)."""
+    polygon) takes a slot marked -2. ``counts`` (bands,) receives the band counts. Returns
+    (slots taken, triangles kept, pieces the clipped faces yield: the records
+    ``setup_clipped`` will write at most)."""
     cull_back, cull_front, flip = cull_flags(cull, ccw_front)
     n_lanes = SETUP_LANES
     pieces = 0
