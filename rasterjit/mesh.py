@@ -34,9 +34,13 @@ class Mesh:
     colors : optional (V, 3) RGB or (V, 4) RGBA per-vertex colours, float32 in 0..1 (linear).
 
     An empty mesh (V = 0 or M = 0) is allowed. Every array is copied on construction, made
-    C-contiguous and set once: the attributes are read-only properties, and methods that
-    change something (:meth:`with_normals`) return a new Mesh. The arrays themselves stay
-    writable so kernels see one array type; do not modify them in place.
+    C-contiguous and set once: the attributes are read-only properties returning read-only
+    views (``m.faces[0, 0] = 7`` raises numpy's ValueError: an edit would bypass the checks
+    above, and kernels do not check bounds), and methods that change something
+    (:meth:`with_normals`) return a new Mesh. Copy an array (``m.vertices.copy()``) to
+    change it and build a new Mesh from the copy. The Mesh's own arrays stay writable, so
+    the kernels they are passed to (through :meth:`_kernel_arrays`) see one array type:
+    Numba compiles a read-only array as a different type, another signature of each kernel.
     """
 
     __slots__ = ("_vertices", "_faces", "_normals", "_uvs", "_colors")
@@ -58,31 +62,37 @@ class Mesh:
         mesh._normals, mesh._uvs, mesh._colors = normals, uvs, colors
         return mesh
 
-    # --- stored arrays ---------------------------------------------------------------
+    # --- stored arrays (read-only views of the Mesh's own arrays) ------------------------
     @property
     def vertices(self):
-        """(V, 3) float32 positions."""
-        return self._vertices
+        """(V, 3) float32 positions (read-only)."""
+        return _read_only(self._vertices)
 
     @property
     def faces(self):
-        """(M, 3) int32 (int64 when V >= 2**31) vertex indices."""
-        return self._faces
+        """(M, 3) int32 (int64 when V >= 2**31) vertex indices (read-only)."""
+        return _read_only(self._faces)
 
     @property
     def normals(self):
-        """(V, 3) float32 per-vertex normals as given, or None."""
-        return self._normals
+        """(V, 3) float32 per-vertex normals as given (read-only), or None."""
+        return _read_only(self._normals)
 
     @property
     def uvs(self):
-        """(V, 2) float32 texture coordinates, or None."""
-        return self._uvs
+        """(V, 2) float32 texture coordinates (read-only), or None."""
+        return _read_only(self._uvs)
 
     @property
     def colors(self):
-        """(V, 3) or (V, 4) float32 colours in 0..1, or None."""
-        return self._colors
+        """(V, 3) or (V, 4) float32 colours in 0..1 (read-only), or None."""
+        return _read_only(self._colors)
+
+    def _kernel_arrays(self):
+        """The same mesh with its own (writable) arrays as attributes, for the pipeline to
+        hand to kernels: one compiled signature whatever the caller holds. Package use only;
+        nothing may write into them."""
+        return _KernelArrays(self)
 
     @property
     def n_vertices(self):
@@ -322,6 +332,27 @@ class Mesh:
             extras.append("colors=" + ("RGB" if self._colors.shape[1] == 3 else "RGBA"))
         text = f"Mesh(n_vertices={self.n_vertices}, n_faces={self.n_faces}"
         return text + "".join(", " + e for e in extras) + ")"
+
+
+def _read_only(arr):
+    """A read-only view of ``arr`` (None stays None)."""
+    if arr is None:
+        return None
+    view = arr.view()
+    view.flags.writeable = False
+    return view
+
+
+class _KernelArrays:
+    """A Mesh's arrays as plain attributes (writable, not copied): what the pipeline's
+    stages read (``Mesh._kernel_arrays``)."""
+
+    __slots__ = ("vertices", "faces", "normals", "uvs", "colors", "n_vertices", "n_faces")
+
+    def __init__(self, mesh):
+        self.vertices, self.faces = mesh._vertices, mesh._faces
+        self.normals, self.uvs, self.colors = mesh._normals, mesh._uvs, mesh._colors
+        self.n_vertices, self.n_faces = mesh.n_vertices, mesh.n_faces
 
 
 # --- checks ------------------------------------------------------------------------------

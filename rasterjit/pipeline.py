@@ -200,6 +200,7 @@ class Pipeline:
             return 0
         if mode in (GOURAUD, PHONG) and mesh.normals is None:
             mesh = mesh.with_normals()
+        mesh = mesh._kernel_arrays()     # its own arrays, not the read-only views callers get
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         clock = _StageClock()

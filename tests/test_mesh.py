@@ -4,6 +4,7 @@ import os
 import numpy as np
 import pytest
 
+import rasterjit as rj
 from rasterjit.mesh import Mesh
 
 import reference as ref
@@ -57,6 +58,28 @@ def test_attributes_are_read_only_properties():
         m.vertices = TETRA_V
     with pytest.raises(AttributeError):
         m.extra = 1
+
+
+def test_arrays_are_read_only_and_callers_arrays_are_not_frozen():
+    # an edit in place would bypass the index check: faces[0, 0] = 10**9 made draw segfault
+    verts, faces, colors = TETRA_V.astype(np.float32), TETRA_F.copy(), np.full((4, 3), 0.5)
+    m = Mesh(verts, faces, normals=verts, uvs=verts[:, :2], colors=colors)
+    for name in ("vertices", "faces", "normals", "uvs", "colors"):
+        arr = getattr(m, name)
+        assert not arr.flags.writeable, name
+        with pytest.raises(ValueError, match="read-only"):
+            arr[0, 0] = 10 ** 9
+    assert verts.flags.writeable and faces.flags.writeable and colors.flags.writeable
+    faces[0, 0] = 3                             # the caller's arrays stay theirs
+    assert m.faces[0, 0] == TETRA_F[0, 0]
+    for derived in (m.with_uvs(verts[:, :2]), m.flipped(), m.normalized(), m.subdivide(),
+                    m.submesh([0, 1]), Mesh.merge([m, m]), Mesh(m.vertices, m.faces).with_normals()):
+        assert not derived.faces.flags.writeable and not derived.vertices.flags.writeable
+    copy = m.vertices.copy()                    # the way to change one: copy, new Mesh
+    copy[0] = 5
+    assert Mesh(copy, m.faces).vertices[0, 0] == 5
+    pipe = rj.Pipeline(8, 8)
+    assert pipe.draw(Mesh(m.vertices, m.faces), shading="unlit") >= 0
 
 
 def test_normals_are_stored_as_given_not_normalized():
@@ -247,7 +270,7 @@ def test_with_normals():
     n = m.with_normals()
     assert n is not m and m.normals is None
     np.testing.assert_array_equal(n.normals, m.vertex_normals())
-    assert n.uvs is m.uvs and n.vertices is m.vertices
+    assert np.shares_memory(n.uvs, m.uvs) and np.shares_memory(n.vertices, m.vertices)
     np.testing.assert_array_equal(m.with_normals("angle").normals, m.vertex_normals("angle"))
     assert n.with_normals() is n
 

@@ -212,7 +212,7 @@ def test_submesh_keeps_the_used_vertices_with_their_attributes():
 def test_with_uvs_replaces_and_checks_the_uvs():
     cube = rj.shapes.cube()
     scaled = cube.with_uvs(cube.uvs * 2)
-    assert np.array_equal(scaled.uvs, cube.uvs * 2) and scaled.vertices is cube.vertices
+    assert np.array_equal(scaled.uvs, cube.uvs * 2) and np.shares_memory(scaled.vertices, cube.vertices)
     assert cube.with_uvs(None).uvs is None
     with pytest.raises(ValueError, match="uvs"):
         cube.with_uvs(np.zeros((3, 2)))

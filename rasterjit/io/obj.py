@@ -214,7 +214,7 @@ def _split(path, tri, positions, colors, uvs, normals):
     mesh = build_mesh(path, positions[pos_index], faces, out_n, out_uv, out_c)
     if has_vn and (vn[first] == 0).any():          # corners without vn: computed normals
         missing = vn[first] == 0
-        mesh.normals[missing] = mesh.vertex_normals()[missing]
+        mesh._normals[missing] = mesh.vertex_normals()[missing]   # new, not yet shared
     return mesh, pos_index.astype(np.int64)
 
 
