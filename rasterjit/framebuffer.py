@@ -43,14 +43,33 @@ def check_size(width, height):
 
 
 class Framebuffer:
-    """``color`` (H, W, 4) float32 linear RGBA; ``depth`` (H, W) float32, 1.0 = far/empty."""
+    """``color`` (H, W, 4) float32 linear RGBA; ``depth`` (H, W) float32, 1.0 = far/empty.
+
+    ``width``, ``height``, ``color`` and ``depth`` are read-only properties (the arrays'
+    contents are writable): the kernels write ``color`` and ``depth`` as H·W pixels without
+    bounds checks, so the arrays may not be replaced. ``background`` may be set (checked
+    like the constructor's argument; used by the next ``clear``)."""
 
     def __init__(self, width, height, background=(0.0, 0.0, 0.0)):
-        self.width, self.height = check_size(width, height)
-        self.background = background_rgba(background)
-        self.color = np.empty((self.height, self.width, 4), np.float32)
-        self.depth = np.empty((self.height, self.width), np.float32)
+        self._width, self._height = check_size(width, height)
+        self.background = background
+        self._color = np.empty((self._height, self._width, 4), np.float32)
+        self._depth = np.empty((self._height, self._width), np.float32)
         self.clear()
+
+    width = property(lambda self: self._width, doc="W, pixels per row")
+    height = property(lambda self: self._height, doc="H, rows")
+    color = property(lambda self: self._color, doc="(H, W, 4) float32 linear RGBA")
+    depth = property(lambda self: self._depth, doc="(H, W) float32 window depth")
+
+    @property
+    def background(self):
+        """The clear colour as 4 float32 values (RGBA, linear)."""
+        return self._background
+
+    @background.setter
+    def background(self, value):
+        self._background = background_rgba(value)
 
     def clear(self, color=True, depth=True, threads=None):
         """Reset colour to the background and depth to 1.0, on ``threads`` threads (1 to
@@ -60,7 +79,7 @@ class Framebuffer:
         empty = np.zeros(0, np.float32)
         run_workers(clear_stage, threads or default_threads(),
                     self.color.reshape(-1) if color else empty,
-                    background_rgba(self.background),
+                    self._background,
                     self.depth.reshape(-1) if depth else empty, np.float32(1.0), 16)
 
     def to_array(self, alpha=False, srgb=False):

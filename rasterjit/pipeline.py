@@ -68,7 +68,7 @@ class Pipeline:
     """
 
     def __init__(self, width, height, background=(0.0, 0.0, 0.0), threads=None):
-        self.framebuffer = Framebuffer(width, height, background)
+        self._framebuffer = Framebuffer(width, height, background)
         self.threads = threads
         self.view = np.eye(4)
         self.projection = transforms.ortho(-1, 1, -1, 1, -1, 1)
@@ -80,6 +80,8 @@ class Pipeline:
         self.stats = {}         # the last draw: screen triangles, fragments, ms per stage
 
     # --- state, checked when set ------------------------------------------------------
+    framebuffer = property(lambda self: self._framebuffer,
+                           doc="the Framebuffer drawn into (read-only: the kernels write it)")
     width = property(lambda self: self.framebuffer.width)
     height = property(lambda self: self.framebuffer.height)
     color = property(lambda self: self.framebuffer.color,

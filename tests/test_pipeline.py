@@ -302,6 +302,25 @@ def test_bad_state(attr, value, exc, word):
         setattr(pipe, attr, value)
 
 
+def test_framebuffer_arrays_and_size_cannot_be_replaced():
+    # a swapped-in (1, 1, 4) colour array was written as 64x64 pixels: heap corruption
+    pipe = rj.Pipeline(16, 16)
+    fb = pipe.framebuffer
+    for attr, value in (("color", np.zeros((1, 1, 4), np.float32)), ("depth", np.zeros((1, 1))),
+                        ("width", 10 ** 6), ("height", 10 ** 6)):
+        with pytest.raises(AttributeError):
+            setattr(fb, attr, value)
+    with pytest.raises(AttributeError):
+        pipe.framebuffer = rj.Framebuffer(1, 1)
+    with pytest.raises(ValueError, match="background"):
+        fb.background = (1, 2)
+    fb.background = (0, 0, 1)
+    pipe.clear()
+    assert tuple(pipe.to_array()[0, 0]) == (0, 0, 255)
+    assert pipe.draw(rj.shapes.sphere(), shading="unlit") > 0
+    assert pipe.color is fb.color and pipe.color.shape == (16, 16, 4)
+
+
 def test_bad_draw_arguments():
     pipe = rj.Pipeline(4, 4)
     mesh = rj.shapes.cube()
