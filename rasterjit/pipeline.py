@@ -291,10 +291,7 @@ class _StageClock:
 def _invertible(m, name):
     """A checked 4x4 matrix that must be invertible (a transform that flattens space
     leaves no normals, depth or coverage to speak of)."""
-    m = transforms.as_matrix(m, name)
-    if np.linalg.cond(m) > 1e15:
-        raise InputError(f"{name} is singular (not invertible): {m.tolist()}")
-    return m
+    return transforms.check_invertible(transforms.as_matrix(m, name), name)
 
 
 def _perspective_rays(projection):

@@ -25,8 +25,10 @@ from .errors import InputError, InputTypeError
 # look_at refuses an up vector within this angle (radians, as sin) of the view direction:
 # nearer than that the side vector s = f x up loses most of its significant digits.
 _PARALLEL_TOLERANCE = 1e-9
-# normal_matrix calls a 3x3 singular when its 2-norm condition number exceeds this.
-_SINGULAR_CONDITION = 1e15
+# A square matrix is called singular when, equilibrated (see _relative_determinant), the
+# absolute determinant of its unit-length rows is below this: about 4 decimal digits above
+# the rounding noise (n·eps ~ 1e-15) of an exactly singular one.
+_SINGULAR_TOLERANCE = 1e-12
 
 
 # ---------------------------------------------------------------- argument helpers
@@ -128,6 +130,38 @@ def compose(*matrices):
     return _finite_result(np.ascontiguousarray(result), "compose")
 
 
+def _relative_determinant(a):
+    """|det| of ``a`` (square, finite) made scale-free: each column divided by its largest
+    magnitude, then each row by its largest magnitude and by its length. A diagonal scaling
+    never changes whether a matrix is invertible, so the result depends neither on uniform
+    or per-axis scale (``scale(1e200)``, ``scale(1, 1, 1e-20)``) nor on the size of a
+    translation (``translate(5e7, 0, 0)``, whose last column the column scaling shrinks);
+    it is in 0..1 (Hadamard's inequality), 1 for orthogonal rows, 0 with a zero row or
+    column or a rank-deficient matrix."""
+    a = np.array(a, dtype=np.float64)
+    cols = np.max(np.abs(a), axis=0)
+    if not np.all(cols > 0):
+        return 0.0
+    a /= cols
+    rows = np.max(np.abs(a), axis=1)
+    if not np.all(rows > 0):
+        return 0.0
+    a /= rows[:, None]
+    a /= np.sqrt(np.einsum("ij,ij->i", a, a))[:, None]     # entries <= 1: no overflow
+    return abs(float(np.linalg.det(a)))
+
+
+def check_invertible(m, name):
+    """Raise InputError "``name`` is singular" when the square finite matrix ``m`` has no
+    numerically usable inverse (see :func:`_relative_determinant`: the test is scale- and
+    translation-invariant); return ``m``."""
+    rel = _relative_determinant(m)
+    if not rel >= _SINGULAR_TOLERANCE:
+        raise InputError(f"{name} is singular (not invertible: its scale-free determinant "
+                         f"is {rel:.3g}): {np.asarray(m).tolist()}"[:400])
+    return m
+
+
 def transform_points(m, points):
     """Homogeneous images of 3-D points: (N, 3) -> (N, 4), row i = ``m @ [p_i, 1]``.
 
@@ -153,11 +187,16 @@ def normal_matrix(m):
     a = np.array(arr[:3, :3], dtype=np.float64)
     if not np.all(np.isfinite(a)):
         raise InputError("m must be finite; its upper-left 3x3 holds NaN or inf")
-    cond = np.linalg.cond(a)
-    if not np.isfinite(cond) or cond > _SINGULAR_CONDITION:
-        raise InputError(f"m is singular (its upper-left 3x3 has condition number {cond:.3g}); "
-                         f"a normal matrix needs an invertible transform")
-    return np.ascontiguousarray(np.linalg.inv(a).T)
+    rel = _relative_determinant(a)
+    if not rel >= _SINGULAR_TOLERANCE:
+        raise InputError(f"m is singular (its upper-left 3x3 has scale-free determinant "
+                         f"{rel:.3g}); a normal matrix needs an invertible transform")
+    with np.errstate(over="ignore"):
+        inverse = np.linalg.inv(a).T
+    if not np.all(np.isfinite(inverse)):
+        raise InputError("m's upper-left 3x3 is invertible but its inverse overflows float64 "
+                         "(a scale below about 1e-308)")
+    return np.ascontiguousarray(inverse)
 
 
 # ---------------------------------------------------------------- modelling (OCS -> WCS)

@@ -6,6 +6,7 @@ import math
 import numpy as np
 import pytest
 
+import rasterjit as rj
 from rasterjit import transforms as T
 
 RNG_SEED = 20240611
@@ -338,6 +339,32 @@ def test_normal_matrix_hand_cases():
     np.testing.assert_array_equal(T.normal_matrix(T.translate(1, 2, 3)), np.eye(3))
     # a tiny but well-conditioned uniform scale is not "singular"
     np.testing.assert_allclose(T.normal_matrix(T.scale(1e-200)), np.eye(3) * 1e200)
+
+
+@pytest.mark.parametrize("m", [
+    T.translate(5e7, 0, 0), T.translate(1e300, -1e300, 0), T.scale(1e200), T.scale(1e-300),
+    T.scale(1, 1, 1e-20), T.look_at((0, 0, 1e8), (0, 0, 0), (0, 1, 0)),
+    T.perspective(45, 1, 1e-6, 1e12), T.ortho(-1e9, 1e9, -1, 1, -1, 1),
+    np.array([[1, 1e8, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]),   # a large shear
+    T.rotate(33, (1, 2, 3)) @ T.scale(1e150, 1e-150, 1)])
+def test_well_conditioned_transforms_are_invertible(m):
+    # a 4x4 condition number > 1e15 once refused these (the size of a translation or a
+    # scale does not make a matrix singular)
+    assert T.check_invertible(m, "view") is m
+    assert np.isfinite(T.normal_matrix(m)).all()
+    pipe = rj.Pipeline(4, 4)
+    pipe.view = pipe.projection = m             # the pipeline's check is the same
+    with pytest.raises(ValueError, match="model is singular"):
+        pipe.draw(rj.shapes.cube(), model=m @ T.scale(1, 1, 0))
+
+
+@pytest.mark.parametrize("m", [
+    T.scale(0, 1, 1), T.scale(1e200, 1e200, 0), np.ones((4, 4)), np.zeros((4, 4)),
+    np.diag([1, 1, 1, 0.0]), T.rotate(20, (0, 1, 0)) @ T.scale(1, 0, 1) @ T.translate(3, 4, 5),
+    np.array([[1, 2, 3, 0], [2, 4, 6 + 1e-15, 0], [0, 0, 1, 0], [0, 0, 0, 1]])])
+def test_singular_transforms_are_refused(m):
+    with pytest.raises(ValueError, match="view is singular"):
+        T.check_invertible(m, "view")
 
 
 # ------------------------------------------------------------------ compose / as_matrix / points
