@@ -20,6 +20,7 @@ MAX_CHANNELS = 4
 # Integer coordinates accepted by the 2-D integer kernels: every product they form
 # stays below 2**63 (see kernels/line.py).
 COORD_LIMIT = 2 ** 30
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 def _describe(value):
@@ -94,7 +95,7 @@ def _plain_color(color, channels, dtype):
             if not 0.0 <= c <= 255.0:  # NaN fails too
                 return None
             c = round(c)  # half to even, as np.rint
-        elif c - c != 0.0:  # inf or NaN
+        elif not -FLOAT32_MAX <= c <= FLOAT32_MAX:  # inf, NaN or beyond float32
             return None
         values.append(c)
     return np.array([values], dtype)
@@ -129,14 +130,26 @@ def color_values(color, channels, dtype, name="color", rows=None):
                              f"({rows}, {channels}), got {arr.shape}")
     else:
         raise InputError(f"{name} must be a scalar or {channels} values, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} must be finite, got {color!r}"[:200])
+    check_color_range(arr, dtype, name, color)
     if dtype == np.uint8:
-        if arr.min() < 0 or arr.max() > 255:
-            raise InputError(f"{name} must lie in 0..255 for a uint8 image, got "
-                             f"values in [{arr.min():g}, {arr.max():g}]")
         return np.ascontiguousarray(np.rint(arr).astype(np.uint8))
     return np.ascontiguousarray(arr.astype(dtype))
+
+
+def check_color_range(arr, dtype, name, given=None):
+    """Refuse colour values (a float64 array) that an image of ``dtype`` cannot hold: NaN
+    or inf, outside 0..255 for uint8, beyond ±FLOAT32_MAX (inf once cast) for float32."""
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{name} must be finite, got {arr if given is None else given!r}"[:200])
+    if not arr.size:
+        return
+    low, high = arr.min(), arr.max()
+    if dtype == np.uint8 and (low < 0 or high > 255):
+        raise InputError(f"{name} must lie in 0..255 for a uint8 image, got "
+                         f"values in [{low:g}, {high:g}]")
+    if dtype == np.float32 and (low < -FLOAT32_MAX or high > FLOAT32_MAX):
+        raise InputError(f"{name} must fit float32 (|value| <= {FLOAT32_MAX:.7g}) for a "
+                         f"float32 image, got values in [{low:g}, {high:g}]")
 
 
 def float_points(points, name="points", min_points=1, dims=2):

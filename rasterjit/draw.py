@@ -269,16 +269,31 @@ def barycentric(p, a, b, c):
     ``(alpha, beta, gamma)`` with ``p = alpha·a + beta·b + gamma·c`` and ``alpha + beta +
     gamma = 1``: ``alpha = area(p, b, c) / area(a, b, c)`` and so on, signed, so points outside
     have a negative coordinate. A degenerate (zero-area) triangle is a ValueError.
+    The coordinates do not depend on scale: everything is first scaled by a power of two
+    (exact) that brings the triangle's corners into [-1, 1], so corners near ±1e300 or
+    1e-300 give the same result as near 1; a point so far outside that a coordinate
+    exceeds float64 is a ValueError.
     """
     pts = v.float_points(np.atleast_2d(v.numeric_array(p, "p")), "p")
     a, b, c = (v.float_point(q, name) for q, name in ((a, "a"), (b, "b"), (c, "c")))
+    peak = max(float(np.max(np.abs(q))) for q in (a, b, c))
+    if peak > 0.0:
+        shift = -int(np.frexp(peak)[1])
+        with np.errstate(over="ignore"):
+            a, b, c, pts = (np.ldexp(q, shift) for q in (a, b, c, pts))
     area = _cross(b - a, c - a)
     if area == 0.0:
         raise InputError(f"a, b, c must span a triangle of nonzero area, got {a}, {b}, {c}")
-    alpha = _cross(b - pts, c - pts) / area
-    beta = _cross(c - pts, a - pts) / area
-    gamma = 1.0 - alpha - beta
-    return np.stack([alpha, beta, gamma], axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        alpha = _cross(b - pts, c - pts) / area
+        beta = _cross(c - pts, a - pts) / area
+        gamma = 1.0 - alpha - beta
+    out = np.stack([alpha, beta, gamma], axis=1)
+    if not np.all(np.isfinite(out)):
+        row = int(np.argwhere(~np.isfinite(out))[0, 0])
+        raise InputError(f"p[{row}] is so far from the triangle that its barycentric "
+                         f"coordinates overflow float64")
+    return out
 
 
 def _cross(u, w):
@@ -295,7 +310,9 @@ def fill_triangles(image, triangles, colors, method="barycentric"):
     triangle, or (N, 3, C). ``method`` is "barycentric" (weights from edge functions) or
     "scanline" (bilinear: along the left and right edges, then across each span); both cover
     the same pixels and agree to rounding. Either winding is accepted; degenerate triangles
-    draw nothing. Vertices must lie within ±2**20 pixels.
+    draw nothing, and so does N = 0 (returns 0). Vertices must lie within ±2**20 pixels.
+    Colours are in the image's units and refused (not clamped) outside them: finite, 0..255
+    for uint8, within float32's range for float32, as for every colour of this module.
     """
     work, original = v.image_target(image)
     scanline = v.choice(method, "method", ("barycentric", "scanline")) == "scanline"
@@ -304,10 +321,12 @@ def fill_triangles(image, triangles, colors, method="barycentric"):
         tris = tris.reshape(1, 3, 2)
     if tris.ndim != 3 or tris.shape[1:] != (3, 2):
         raise InputError(f"triangles must have shape (N, 3, 2) or (3, 2), got {tris.shape}")
-    tris = v.float_points(tris.reshape(-1, 2), "triangles").reshape(-1, 3, 2)
-    if np.abs(tris).max() > TRIANGLE_LIMIT:
+    tris = v.float_points(tris.reshape(-1, 2), "triangles", min_points=0).reshape(-1, 3, 2)
+    if tris.size and np.abs(tris).max() > TRIANGLE_LIMIT:
         raise InputError("triangles vertices must lie within ±2**20 pixels")
-    cols = _vertex_colors(colors, tris.shape[0], work.shape[2])
+    cols = _vertex_colors(colors, tris.shape[0], work.shape[2], work.dtype)
+    if tris.shape[0] == 0:
+        return 0
     quantize = work.dtype == np.uint8
     count = _interp.fill_triangles(work, tris, cols, scanline, quantize)
     v.image_commit(work, original)
@@ -319,19 +338,21 @@ def fill_triangle(image, vertices, colors, method="barycentric"):
     return fill_triangles(image, vertices, colors, method)
 
 
-def _vertex_colors(colors, n, channels):
-    """Colours as (n, 3, C) float64: one colour, (3, C) vertex colours, or (n, 3, C)."""
+def _vertex_colors(colors, n, channels, dtype):
+    """Colours as (n, 3, C) float64: one colour, (3, C) vertex colours, or (n, 3, C), in
+    the image's units (finite; 0..255 for uint8; within float32's range for float32)."""
     arr = v.numeric_array(colors, "colors").astype(np.float64)
     if arr.ndim <= 1:
-        one = v.color_values(arr, channels, np.float32, "colors")[0].astype(np.float64)
-        return np.ascontiguousarray(np.broadcast_to(one, (n, 3, channels)))
-    if arr.shape == (3, channels):
+        if arr.ndim == 1 and arr.shape[0] != channels:
+            raise InputError(f"colors must have {channels} value(s) to match the image's "
+                             f"channels, got {arr.shape[0]}")
+        arr = np.broadcast_to(arr, (channels,))
+    v.check_color_range(arr, dtype, "colors")        # before broadcasting (to N = 0, too)
+    if arr.shape in ((channels,), (3, channels)):
         arr = np.broadcast_to(arr, (n, 3, channels))
     if arr.shape != (n, 3, channels):
         raise InputError(f"colors must be one colour, (3, {channels}) vertex colours or "
                          f"({n}, 3, {channels}), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise InputError("colors must be finite")
     return np.ascontiguousarray(arr)
 
 

@@ -149,6 +149,43 @@ def test_barycentric_against_linear_solve():
         assert np.allclose(got @ np.array([a, b, c]), p)
 
 
+def test_barycentric_is_scale_free():
+    # corners at 1e200 overflowed the area to inf and returned NaN
+    for k in (1e200, 1e-200, 2.0 ** 1000, 1.0):
+        got = barycentric([(k, k), (0.5 * k, 0.5 * k)], (0, 0), (2 * k, 0), (0, 2 * k))
+        np.testing.assert_allclose(got, [(0, 0.5, 0.5), (0.5, 0.25, 0.25)], atol=1e-15)
+    with pytest.raises(ValueError, match=r"p\[1\] .*overflow"):
+        barycentric([(0, 0), (1e308, 1e308)], (0, 0), (1, 0), (0, 1))
+
+
+def test_zero_triangles_draw_nothing():
+    img = np.zeros((4, 4), np.uint8)
+    assert fill_triangles(img, np.zeros((0, 3, 2)), 1) == 0
+    assert fill_triangles(img, np.zeros((0, 3, 2)), [(1,), (2,), (3,)]) == 0
+    assert not img.any()
+    with pytest.raises(ValueError, match="colors"):
+        fill_triangles(img, np.zeros((0, 3, 2)), 300)
+
+
+@pytest.mark.parametrize("method", ["barycentric", "scanline"])
+def test_out_of_range_vertex_colours_are_refused(method):
+    # 1e19 and above came out black on uint8 (the kernel's float-to-int conversion);
+    # 1e300 became inf in a float32 image
+    tri = [(0, 0), (5, 0), (0, 5)]
+    for value in (255.5, 300.0, -1.0, 1e19, 1e300):
+        with pytest.raises(ValueError, match="colors must lie in 0..255"):
+            fill_triangle(np.zeros((5, 5, 3), np.uint8), tri, np.full((3, 3), value), method)
+        with pytest.raises(ValueError, match="colors must lie in 0..255"):
+            fill_triangle(np.zeros((5, 5, 3), np.uint8), tri, value, method)
+    for value in (1e39, -1e300, np.inf, np.nan):
+        with pytest.raises(ValueError, match="colors must (fit float32|be finite)"):
+            fill_triangle(np.zeros((5, 5), np.float32), tri, [(value,), (0,), (0,)], method)
+    img = np.zeros((5, 5, 3), np.uint8)
+    assert fill_triangle(img, tri, np.full((3, 3), 255.0), method) > 0 and img.max() == 255
+    img = np.zeros((5, 5), np.float32)
+    assert fill_triangle(img, tri, 3e38, method) > 0 and np.isfinite(img).all()
+
+
 def test_bad_input():
     img = np.zeros((8, 8, 3), np.uint8)
     with pytest.raises(ValueError, match="triangles"):

@@ -150,6 +150,12 @@ def test_bad_image_and_color():
         lines(np.zeros((4, 4), np.uint8), [(0, 0, 1, 1)], 300)
     with pytest.raises(ValueError, match="color"):
         lines(np.zeros((4, 4), np.float32), [(0, 0, 1, 1)], np.inf)
+    # finite in float64 but inf once cast to the float32 image: refused, fast path or not
+    for color in (1e300, -1e39, [1e300], np.array([1e300])):
+        with pytest.raises(ValueError, match="color must fit float32"):
+            lines(np.zeros((4, 4), np.float32), [(0, 0, 1, 1)], color)
+    img = np.zeros((4, 4), np.float32)
+    assert lines(img, [(0, 0, 3, 0)], 3e38) == 4 and np.isfinite(img).all()
 
 
 def test_bad_line_arguments():

@@ -127,6 +127,17 @@ def test_drawing_errors_name_the_layer(tmp_path):
         render_scene(path)
 
 
+def test_triangulation_of_a_degenerate_polygon_draws_nothing():
+    # collinear points triangulate to no triangles: the layer draws nothing, and the render
+    # goes on (it used to abort on fill_triangles of zero triangles)
+    scene = parse_scene({"canvas": {"width": 8, "height": 6},
+                         "layer": [{"type": "triangulation", "points": [[0, 0], [1, 1], [2, 2]],
+                                    "color": 1, "edges": 1},
+                                   {"type": "lines", "color": [0.5], "segments": [[0, 0, 3, 0]]}]})
+    img = render_scene(scene)
+    assert np.allclose(img[0, :4], 0.5) and np.count_nonzero(img) == 4 * img.shape[2]
+
+
 def test_missing_file():
     with pytest.raises(SceneError, match="nope.toml: scene file not found"):
         load_scene("nope.toml")
