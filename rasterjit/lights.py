@@ -8,6 +8,8 @@ w = 0, no attenuation); point and spot lights attenuate by 1/(kc + kl·d + kq·d
 lights only inside its cone (``cutoff`` in degrees from its axis, 0..90, or 180 for no
 cone) with intensity cos(angle)^exponent. AmbientLights add up to the scene ambient.
 """
+import numbers
+
 import numpy as np
 
 from . import _validate as v
@@ -29,6 +31,24 @@ def _attenuation(value):
     if arr.min() < 0 or not arr.any():
         raise InputError(f"attenuation (kc, kl, kq) must be >= 0 and not all zero, got {value!r}")
     return arr
+
+
+def _real(value, name):
+    """A real number as a float (bools, strings, arrays refused with InputTypeError)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InputTypeError(f"{name} must be a number, got {v._describe(value)}")
+    return float(value)
+
+
+def _unit(vec):
+    """``vec`` / |vec| without under- or overflow (divided by its largest magnitude first,
+    so (1e-200, 0, -1e-200) and (1e200, 0, -1e200) give the same unit vector); None for a
+    zero or non-finite vector."""
+    peak = float(np.max(np.abs(vec)))
+    if not 0.0 < peak < np.inf:
+        return None
+    scaled = vec / peak
+    return scaled / np.linalg.norm(scaled)
 
 
 class AmbientLight:
@@ -67,13 +87,13 @@ class SpotLight(PointLight):
                  space="world"):
         super().__init__(position, color, attenuation, space)
         self.direction = _vector3(direction, "direction", nonzero=True)
-        if isinstance(cutoff, bool) or not np.isscalar(cutoff) or not (
-                0.0 <= cutoff <= 90.0 or cutoff == 180.0):
+        cutoff, exponent = _real(cutoff, "cutoff"), _real(exponent, "exponent")
+        if not (0.0 <= cutoff <= 90.0 or cutoff == 180.0):
             raise InputError(f"cutoff must be in 0..90 degrees or 180, got {cutoff!r}")
-        if isinstance(exponent, bool) or not np.isscalar(exponent) or not 0.0 <= exponent <= 128.0:
+        if not 0.0 <= exponent <= 128.0:
             raise InputError(f"exponent must be in 0..128, got {exponent!r}")
-        self.cutoff = float(cutoff)
-        self.exponent = float(exponent)
+        self.cutoff = cutoff
+        self.exponent = exponent
 
 
 LIGHT_TYPES = (AmbientLight, DirectionalLight, PointLight, SpotLight)
@@ -85,6 +105,8 @@ def pack_lights(lights, view):
     ambient = np.zeros(3)
     rows = []
     rot = view[:3, :3]
+    peak = float(np.max(np.abs(rot)))
+    turn = rot / peak if peak > 0 else rot      # for directions: any positive scale will do
     for i, light in enumerate(lights):
         if not isinstance(light, LIGHT_TYPES):
             raise InputTypeError(f"lights[{i}] must be an AmbientLight, DirectionalLight, "
@@ -95,21 +117,28 @@ def pack_lights(lights, view):
         world = light.space == "world"
         row = np.zeros(16)
         row[4:7] = light.color
-        if isinstance(light, DirectionalLight):
-            to_light = -(rot @ light.direction if world else light.direction)
-            row[0] = 1.0
-            row[1:4] = to_light / np.linalg.norm(to_light)
-        else:
-            pos = (view @ np.append(light.position, 1.0))[:3] if world else light.position
-            row[1:4] = pos
-            row[7:10] = light.attenuation
-            row[0] = 2.0
-            if isinstance(light, SpotLight) and light.cutoff != 180.0:
-                axis = rot @ light.direction if world else light.direction
-                row[0] = 3.0
-                row[10:13] = axis / np.linalg.norm(axis)
-                row[13] = np.cos(np.radians(light.cutoff))
-                row[14] = light.exponent
+        with np.errstate(over="ignore", invalid="ignore"):
+            if isinstance(light, DirectionalLight):
+                d = _unit(light.direction)
+                to_light = _unit(-(turn @ d if world else d))
+                row[0] = 1.0
+                row[1:4] = np.nan if to_light is None else to_light
+            else:
+                pos = (view @ np.append(light.position, 1.0))[:3] if world else light.position
+                row[1:4] = pos
+                row[7:10] = light.attenuation
+                row[0] = 2.0
+                if isinstance(light, SpotLight) and light.cutoff != 180.0:
+                    d = _unit(light.direction)
+                    axis = _unit(turn @ d if world else d)
+                    row[0] = 3.0
+                    row[10:13] = np.nan if axis is None else axis
+                    row[13] = np.cos(np.radians(light.cutoff))
+                    row[14] = light.exponent
+        if not np.all(np.isfinite(row)):
+            raise InputError(f"lights[{i}] ({type(light).__name__}) is not finite in eye "
+                             f"coordinates under this view (a position or direction too large "
+                             f"or too small for the view's scale)")
         rows.append(row)
     packed = np.array(rows) if rows else np.zeros((0, 16))
     return np.ascontiguousarray(packed), ambient

@@ -157,14 +157,20 @@ class Mesh:
 
     def normalized(self, size=1.0):
         """A new Mesh centred on the origin (its bounding box's centre) and scaled uniformly
-        so that its largest extent is ``size``; normals are unchanged (uniform scale)."""
+        so that its largest extent is ``size``; normals are unchanged (uniform scale).
+        InputError when the scaled vertices would not fit float32 (``size`` above about
+        3e38)."""
         size = v.positive_number(size, "size")
         if self.n_vertices == 0:
             return self
         lo, hi = self.bounds()
         extent = float(np.max(hi - lo))
         factor = size / extent if extent > 0 else 1.0
-        verts = ((self._vertices - (lo + hi) / 2) * factor).astype(np.float32)
+        scaled = (self._vertices - (lo + hi) / 2) * factor          # float64
+        if not np.all(np.abs(scaled) <= v.FLOAT32_MAX):
+            raise InputError(f"size {size:g} scales the vertices beyond float32's range "
+                             f"(|value| <= {v.FLOAT32_MAX:.7g})")
+        verts = scaled.astype(np.float32)
         return Mesh._trusted(np.ascontiguousarray(verts), self._faces, self._normals,
                              self._uvs, self._colors)
 

@@ -12,6 +12,7 @@ visible pixel once (visibility first, then shading). Meshes of more than ``_ONE_
 faces run setup, bin and raster over batches of ``_BATCH_FACES`` faces, so the per-triangle
 work arrays are sized to a batch; shading still runs once, after the last batch.
 """
+import numbers
 import time
 
 import numpy as np
@@ -107,11 +108,23 @@ class Pipeline:
 
     @property
     def lights(self):
+        """The lights, a list. Set it to a sequence (list, tuple, ...) of AmbientLight,
+        DirectionalLight, PointLight and SpotLight; a single light is refused
+        (InputTypeError: wrap it in a list), as is None (use [] for no lights)."""
         return self._lights
 
     @lights.setter
     def lights(self, lights):
-        lights = list(lights)
+        from .lights import LIGHT_TYPES
+        if lights is None or isinstance(lights, (LIGHT_TYPES, str, bytes)):
+            raise InputTypeError(f"lights must be a sequence of lights (wrap a single light "
+                                 f"in a list: [light]; [] for none), got "
+                                 f"{type(lights).__name__}")
+        try:
+            lights = list(lights)
+        except TypeError:
+            raise InputTypeError(f"lights must be a sequence of lights, got "
+                                 f"{type(lights).__name__}") from None
         pack_lights(lights, np.eye(4))            # type-checks every light now
         self._lights = lights
 
@@ -246,9 +259,13 @@ class Pipeline:
             raise InputError(f"segments must have shape (N, 2, 3) or (N, 6), got {pts.shape}")
         pts = v.float_points(pts.reshape(-1, 3), "segments", dims=3)
         model = np.eye(4) if model is None else _invertible(model, "model")
+        if isinstance(depth_bias, (bool, np.bool_)) or not isinstance(depth_bias, numbers.Real):
+            raise InputTypeError(f"depth_bias must be a number, got {depth_bias!r}"[:120])
         bias = float(depth_bias)
         if not np.isfinite(bias):
             raise InputError(f"depth_bias must be finite, got {depth_bias!r}")
+        if not isinstance(depth_write, (bool, np.bool_)):
+            raise InputTypeError(f"depth_write must be True or False, got {depth_write!r}")
         rgba = color4(color, "color").astype(np.float32)
         clip = np.ascontiguousarray(transforms.transform_points(
             self.projection @ self.view @ model, pts))

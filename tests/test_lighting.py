@@ -455,6 +455,10 @@ def test_gouraud_and_phong_agree_on_a_fine_sphere_and_differ_on_a_coarse_one():
     (lambda: rj.SpotLight((0, 0, 1), cutoff=-1), "cutoff"),
     (lambda: rj.SpotLight((0, 0, 1), exponent=129), "exponent"),
     (lambda: rj.SpotLight((0, 0, 1), direction=(0, 0, 0)), "direction"),
+    (lambda: rj.SpotLight(cutoff="30"), "cutoff must be a number"),
+    (lambda: rj.SpotLight(cutoff=np.array([30.0])), "cutoff must be a number"),
+    (lambda: rj.SpotLight(exponent=None), "exponent must be a number"),
+    (lambda: rj.SpotLight(cutoff=True), "cutoff must be a number"),
     (lambda: rj.DirectionalLight(space="screen"), "space"),
     (lambda: rj.Material(model="lambertian"), "model"),
     (lambda: rj.Material(shininess=-1), "shininess"),
@@ -462,6 +466,30 @@ def test_gouraud_and_phong_agree_on_a_fine_sphere_and_differ_on_a_coarse_one():
 def test_bad_light_and_material_input_names_the_field(make, word):
     with pytest.raises((ValueError, TypeError), match=word):
         make()
+
+
+@pytest.mark.parametrize("scale", [1e-200, 1.0, 1e200, 1e-320])
+def test_light_directions_of_any_finite_size_light_alike(scale):
+    # normalizing (1e-200, 0, -1e-200) underflowed, (1e200, 0, -1e200) overflowed: black
+    want = rj.lights.pack_lights([rj.DirectionalLight((1, 0, -1)),
+                                  rj.SpotLight(direction=(1, 0, -1))], np.eye(4))[0]
+    got = rj.lights.pack_lights([rj.DirectionalLight((scale, 0, -scale)),
+                                 rj.SpotLight(direction=(scale, 0, -scale))], np.eye(4))[0]
+    np.testing.assert_allclose(got, want, atol=1e-15)
+    for view in (rj.scale(1e-300), rj.scale(1e300), rj.rotate(30, (1, 2, 3))):
+        packed = rj.lights.pack_lights([rj.DirectionalLight((scale, 0, -scale))], view)[0]
+        np.testing.assert_allclose(np.linalg.norm(packed[0, 1:4]), 1.0)
+    pipe = ortho_sphere_pipe([rj.DirectionalLight((scale, 0, -scale))])
+    pipe.draw(rj.shapes.sphere(), shading="phong")
+    assert pipe.to_array()[pipe.height // 2, pipe.width // 2].max() > 100
+
+
+def test_light_position_beyond_float64_in_eye_space_is_refused():
+    pipe = rj.Pipeline(4, 4)
+    pipe.view = rj.scale(1e200)
+    pipe.lights = [rj.PointLight((1e200, 0, 0))]
+    with pytest.raises(ValueError, match=r"lights\[0\] \(PointLight\) is not finite"):
+        pipe.draw(rj.shapes.cube())
 
 
 def test_showcase_microfacet_row_goes_from_glossy_to_rough():

@@ -328,6 +328,10 @@ def test_normalized_centres_and_scales():
     assert np.allclose((lo + hi) / 2, 0, atol=1e-6) and np.isclose(np.max(hi - lo), 2.0)
     with pytest.raises(ValueError, match="size"):
         mesh.normalized(0)
+    # a finite size whose result overflows float32 used to give inf vertices
+    with pytest.raises(ValueError, match="size 1e\\+39 .*float32"):
+        mesh.normalized(1e39)
+    assert np.isfinite(mesh.normalized(3e38).vertices).all()
 
 
 def test_merge_reindexes_and_keeps_common_attributes():

@@ -285,6 +285,13 @@ def test_to_array_and_save(tmp_path):
     from PIL import Image
     assert np.array_equal(np.asarray(Image.open(path)), arr)
     assert pipe._repr_png_().startswith(b"\x89PNG")
+    for bad in ("out.xyz", "out"):
+        with pytest.raises(ValueError, match=r"cannot save .*out.*\.png"):
+            pipe.save(str(tmp_path / bad))
+        assert not (tmp_path / bad).exists()
+    with pytest.raises(TypeError, match="path"):
+        pipe.save(3)
+    assert pipe.save(str(tmp_path / "OUT.JPG")).endswith("OUT.JPG")
 
 
 @pytest.mark.parametrize("attr,value,exc,word", [
@@ -295,6 +302,10 @@ def test_to_array_and_save(tmp_path):
     ("front_face", "left", ValueError, "front_face"),
     ("depth_func", "lessish", ValueError, "depth_func"),
     ("lights", [object()], TypeError, "lights"),
+    ("lights", None, TypeError, "lights must be a sequence of lights"),
+    ("lights", rj.AmbientLight(), TypeError, r"wrap a single light in a list"),
+    ("lights", 3, TypeError, "lights must be a sequence of lights"),
+    ("lights", "sun", TypeError, "lights must be a sequence of lights"),
 ])
 def test_bad_state(attr, value, exc, word):
     pipe = rj.Pipeline(4, 4)
@@ -338,6 +349,14 @@ def test_bad_draw_arguments():
         rj.Pipeline(0, 4)
     with pytest.raises(TypeError, match="height"):
         rj.Pipeline(4, 2.5)
+    seg = np.zeros((1, 6))
+    for bias in ("a", None, True, [1e-4]):
+        with pytest.raises(TypeError, match="depth_bias must be a number"):
+            pipe.draw_lines(seg, depth_bias=bias)
+    for write in ("no", 1, None):
+        with pytest.raises(TypeError, match="depth_write must be True or False"):
+            pipe.draw_lines(seg, depth_write=write)
+    assert pipe.draw_lines(seg, depth_bias=np.float32(0), depth_write=np.bool_(True)) >= 0
 
 
 MESHES = __import__("os").path.join(__import__("os").path.dirname(__file__), "..", "..", "shared",

@@ -9,6 +9,8 @@ import os
 import numpy as np
 from PIL import Image
 
+from ..errors import InputError, InputTypeError
+
 
 def to_uint8(image):
     """A float image in 0..1 as uint8, ``round(clamp(c, 0, 1) · 255)``; uint8 passes through."""
@@ -19,7 +21,17 @@ def to_uint8(image):
 
 def save_image(path, image):
     """Save an (H, W), (H, W, 3) or (H, W, 4) image (uint8, or float in 0..1) with Pillow; the
-    format follows the file extension. Returns the path."""
+    format follows the file extension (InputError for one Pillow cannot write, naming the
+    path and the extensions it can). Returns the path."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise InputTypeError(f"path must be a file name (str or path), got "
+                             f"{type(path).__name__}")
+    ext = os.path.splitext(os.fspath(path))[1].lower()
+    if ext not in writable_extensions():
+        raise InputError(f"cannot save {os.fspath(path)!r}: "
+                         + (f"unknown image extension {ext!r}" if ext else "no extension")
+                         + "; use .png (or .jpg, .bmp, .tif, .webp, .gif; every extension "
+                         f"Pillow writes: {' '.join(writable_extensions())})")
     pixels = to_uint8(np.asarray(image))
     if pixels.ndim == 3 and pixels.shape[2] == 1:
         pixels = pixels[:, :, 0]
@@ -28,6 +40,12 @@ def save_image(path, image):
         raise FileNotFoundError(f"cannot write {path}: folder {folder} does not exist")
     Image.fromarray(np.ascontiguousarray(pixels)).save(path)
     return path
+
+
+def writable_extensions():
+    """The file extensions (lower case, with the dot) of the formats Pillow can write."""
+    Image.init()
+    return sorted(ext for ext, fmt in Image.registered_extensions().items() if fmt in Image.SAVE)
 
 
 def srgb_encode(linear):
