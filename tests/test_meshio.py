@@ -176,6 +176,25 @@ def test_obj_vertex_colors_and_materials(tmp_path):
     assert isinstance(load_mesh(write(tmp_path, "d.obj", text)), Mesh)
 
 
+def test_obj_vertex_colours_8_bit_only_when_every_value_is_a_byte(tmp_path):
+    # one value above 1 used to divide every colour of the file by 255
+    tri = "f 1 2 3\n"
+    bytes_ = load_mesh(write(tmp_path, "b.obj", "v 0 0 0 255 0 0\nv 1 0 0 1 0 0\n"
+                             "v 0 1 0 0 128 0\n" + tri))
+    np.testing.assert_allclose(bytes_.colors, [[1, 0, 0], [1 / 255, 0, 0], [0, 128 / 255, 0]])
+    unit = load_mesh(write(tmp_path, "u.obj", "v 0 0 0 1 0 0\nv 1 0 0 0.5 0 0\nv 0 1 0 0 0 1\n"
+                           + tri))
+    np.testing.assert_allclose(unit.colors, [[1, 0, 0], [0.5, 0, 0], [0, 0, 1]])
+    for name, text, line, value in [
+            ("f.obj", "v 0 0 0 0.5 0 0\nv 1 0 0 1.5 0 0\nv 0 1 0 1 0 0\n", 2, "1.5"),
+            ("n.obj", "v 0 0 0 -1 0 0\nv 1 0 0 1 0 0\nv 0 1 0 1 0 0\n", 1, "-1"),
+            ("h.obj", "# big\nv 0 0 0 1 0 0\nv 1 0 0 256 0 0\nv 0 1 0 1 0 0\n", 3, "256")]:
+        with pytest.raises(MeshFormatError, match=rf"{name}, line {line}: vertex colour "
+                                                  rf"{value} is outside 0\.\.1") as info:
+            load_mesh(write(tmp_path, name, text + tri))
+        assert info.value.line == line
+
+
 @pytest.mark.parametrize("text,match", [
     (SQUARE + "f 1 2 9\n", "line 5.*out of range"),
     (SQUARE + "f 1 2 0\n", "out of range"),

@@ -82,9 +82,24 @@ def _vertices(path, text, lines):
     colors = None
     n = counts[0]
     if n in (6, 7) and (counts == n).all():
-        rows = values.reshape(-1, n)[:, 3:]
-        colors = rows / 255.0 if rows.size and rows.max() > 1.0 else rows
+        colors = _unit_colors(path, text, values.reshape(-1, n)[:, 3:], lines)
     return positions, colors
+
+
+def _unit_colors(path, text, rows, lines):
+    """Vertex colours in 0..1. Colours are read as 8-bit (divided by 255) only when every
+    value is an integer in 0..255 and some exceed 1; otherwise a value outside 0..1 is a
+    MeshFileError naming its line (so one stray value does not rescale the whole file)."""
+    if not rows.size or not np.isfinite(rows).all() or (rows.min() >= 0.0 and rows.max() <= 1.0):
+        return rows                 # (NaN or inf: refused, and worded, by build_mesh)
+    if rows.min() >= 0.0 and rows.max() <= 255.0 and (rows == np.floor(rows)).all():
+        return rows / 255.0
+    bad = np.argwhere(~((rows >= 0.0) & (rows <= 1.0)))[0]
+    no = int(lines[bad[0]]) + 1
+    raise MeshFileError(f"{path}{_text.at_line(no)}: vertex colour {rows[tuple(bad)]:g} is "
+                        f"outside 0..1 (8-bit colours are read only when every colour value "
+                        f"in the file is an integer 0..255): {text.line_text(lines[bad[0]])!r}",
+                        path=path, line=no)
 
 
 # --- faces -------------------------------------------------------------------------------
