@@ -11,6 +11,7 @@ Owns argument parsing, progress output and exit codes only; the work is ``raster
 input print one line naming the file and key and exit with status 2.
 """
 import argparse
+import math
 import os
 import sys
 import time
@@ -76,6 +77,9 @@ def main(argv=None):
             value = getattr(args, name, None)
             if value is not None and value < 1:
                 raise _UsageError(f"--{name} must be >= 1, got {value}")
+        fps = getattr(args, "fps", None)
+        if fps is not None and not (math.isfinite(fps) and fps > 0):
+            raise _UsageError(f"--fps must be a finite number > 0, got {fps}")
         start = time.perf_counter()
         message = COMMANDS[args.command](args)
     except (RasterjitError, OSError, ValueError) as exc:
@@ -111,10 +115,21 @@ def _view(args):
     return f"wrote {args.output} ({pipe.width}x{pipe.height}, {triangles} triangles) in {{seconds:.2f}} s"
 
 
+# Bytes a turntable keeps per pixel of each frame until it is written: the RGB frame, its
+# Pillow copy and (GIF) the quantized 8-bit copy.
+TURNTABLE_BYTES_PER_PIXEL = 7
+
+
 def _turntable(args):
+    from ._validate import check_memory
     frames = _turntable_frames(args)
     images = []
     for i, frame in enumerate(frames):
+        if i == 0:                       # its size is known now; nothing else is kept yet
+            height, width = frame.shape[:2]
+            check_memory(args.frames * width * height * TURNTABLE_BYTES_PER_PIXEL,
+                         f"a turntable of {args.frames} frames of {width}x{height} (kept in "
+                         f"memory until written, {TURNTABLE_BYTES_PER_PIXEL} bytes a pixel)")
         images.append(frame)
         if not args.quiet:
             _progress(i + 1, args.frames)
@@ -161,7 +176,7 @@ def _save_animation(path, images, fps):
     if ext not in (".gif", ".png", ".apng"):
         raise _UsageError(f"{path}: a turntable is written as .gif or .png (APNG)")
     frames = [Image.fromarray(image) for image in images]
-    options = {"save_all": True, "append_images": frames[1:], "duration": int(1000 / fps),
+    options = {"save_all": True, "append_images": frames[1:], "duration": max(1, round(1000 / fps)),
                "loop": 0}
     if ext == ".gif":
         frames = [frame.quantize(256, dither=Image.Dither.NONE) for frame in frames]

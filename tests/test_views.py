@@ -74,12 +74,31 @@ def test_cli_turntable_of_a_scene(tmp_path):
     assert Image.open(out).n_frames == 3
 
 
+def test_cli_turntable_refuses_frames_beyond_the_memory_budget(tmp_path, cube_file, capsys,
+                                                               monkeypatch):
+    monkeypatch.setenv("RASTERJIT_MEMORY_LIMIT", "1M")
+    out = tmp_path / "big.gif"
+    assert cli.main(["turntable", cube_file, "-o", str(out), "--frames", "1000", "--width", "40",
+                     "--height", "30", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "turntable of 1000 frames of 40x30" in err and "memory budget" in err
+    assert not out.exists()
+    assert cli.main(["turntable", cube_file, "-o", str(out), "--frames", "2", "--width", "40",
+                     "--height", "30", "--fps", "2000", "-q"]) == 0
+
+
 def test_cli_errors(tmp_path, cube_file, capsys):
     assert cli.main(["view", str(tmp_path / "missing.ply"), "-o", str(tmp_path / "x.png")]) == 2
     assert "missing.ply" in capsys.readouterr().err
     assert cli.main(["turntable", cube_file, "-o", str(tmp_path / "x.mp4"), "-q"]) == 2
     assert ".gif" in capsys.readouterr().err
     assert cli.main(["turntable", cube_file, "-o", str(tmp_path / "x.gif"), "--frames", "0"]) == 2
+    for fps in ("0", "-5", "nan", "inf"):          # tracebacks once (ZeroDivisionError, ...)
+        capsys.readouterr()
+        assert cli.main(["turntable", cube_file, "-o", str(tmp_path / "x.gif"), "--frames", "2",
+                         "--fps", fps, "-q"]) == 2
+        assert f"--fps must be a finite number > 0, got {float(fps)}" in capsys.readouterr().err
+    assert not (tmp_path / "x.gif").exists()
     bad = tmp_path / "bad.ply"
     bad.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 99999999999\nend_header\n")
     assert cli.main(["info", str(bad)]) == 2
