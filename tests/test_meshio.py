@@ -209,6 +209,13 @@ def test_obj_vertex_colours_8_bit_only_when_every_value_is_a_byte(tmp_path):
     ("v 0 0 1e39\nf 1 1 1\n", "not finite"),
     ("hello world\n", "no vertex"),
     (SQUARE + "vt 0 0\nf 1/2 2/1 3/1\n", "vt index 2"),
+    # corners of one face mixing forms: the bare corners used to get uv (0, 0) silently
+    (SQUARE + "vt 0 0\nvt 1 0\nf 1/1 2 3/2\n", r"line 7: face corners mix forms "
+                                                r"\(corner 1 is v/vt, corner 2 is v;"),
+    (SQUARE + "vn 0 0 1\nf 1//1 2 3//1\n", r"line 6: face corners mix forms "
+                                           r"\(corner 1 is v//vn, corner 2 is v;"),
+    (SQUARE + "vt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 3/1\n", r"line 7: .*corner 3 is v/vt;"),
+    (SQUARE + "vt 0 0\nvn 0 0 1\nf 1 2 3\nf 1/1/1 2//1 3//1\n", r"line 8: .*corner 2 is v//vn;"),
 ])
 def test_obj_malformed(tmp_path, text, match):
     with pytest.raises(MeshFormatError, match=match):

@@ -2,12 +2,13 @@
 
 Owns the OBJ grammar: positions (with the common ``v x y z r g b [a]`` colour extension;
 a 4th value ``w`` is ignored), texture coordinates (``vt u [v [w]]``), normals, faces of any
-size in the ``v``, ``v/vt``, ``v//vn`` and ``v/vt/vn`` forms with 1-based or negative
-(relative) indices, and the material names. Groups, objects, smoothing groups, lines, points
-and free-form geometry are ignored. Corners that pair one position with another ``vt`` / ``vn``
-become separate vertices (identical ``(v, vt, vn)`` triples are merged, ordered by position),
-so the renderer sees per-vertex attributes. Everything is parsed with NumPy array passes over
-the whole file (see ``_text.py``), never line by line in Python.
+size in the ``v``, ``v/vt``, ``v//vn`` and ``v/vt/vn`` forms (one form for every corner of
+a face) with 1-based or negative (relative) indices, and the material names. Groups, objects,
+smoothing groups, lines, points and free-form geometry are ignored. Corners that pair one
+position with another ``vt`` / ``vn`` become separate vertices (identical ``(v, vt, vn)``
+triples are merged, ordered by position), so the renderer sees per-vertex attributes.
+Everything is parsed with NumPy array passes over the whole file (see ``_text.py``), never
+line by line in Python.
 """
 import numpy as np
 
@@ -133,6 +134,7 @@ def _corners(path, text, f_lines, defined):
     bad = ~np.isin(form, (0, 2, 4, 5))
     if nums is None or nums.size != n_num.sum() or bad.any():
         _bad_face(path, text, f_lines, face_of, bad)
+    _check_uniform_forms(path, text, f_lines, form, counts, face_of)
     if nums.size and (nums.max() >= HUGE_INDEX or nums.min() <= -HUGE_INDEX):
         k = np.flatnonzero(np.abs(nums) >= HUGE_INDEX)[0]        # (int64 clamps beyond)
         i = f_lines[face_of[np.searchsorted(np.cumsum(n_num), k, side="right")]]
@@ -159,6 +161,25 @@ def _corners(path, text, f_lines, defined):
                                 path=path, line=i + 1)
         out[present, k] = resolved[present]
     return out, counts
+
+
+FORM_NAMES = {0: "v", 2: "v/vt", 4: "v/vt/vn", 5: "v//vn"}
+
+
+def _check_uniform_forms(path, text, f_lines, form, counts, face_of):
+    """Refuse a face whose corners mix forms (``f 1/1 2 3/2``): like OpenGL-style OBJ
+    readers, every corner of one face must have the same form, or the bare corners would
+    silently get uv (0, 0) / a computed normal. Different faces may use different forms."""
+    first = form[np.cumsum(counts) - counts][face_of]
+    odd = np.flatnonzero(form != first)
+    if odd.size:
+        t = odd[0]
+        i = f_lines[face_of[t]]
+        corner = t - (np.cumsum(counts) - counts)[face_of[t]] + 1
+        raise MeshFileError(f"{path}, line {i + 1}: face corners mix forms (corner 1 is "
+                            f"{FORM_NAMES[int(first[t])]}, corner {corner} is "
+                            f"{FORM_NAMES[int(form[t])]}; every corner of a face needs the "
+                            f"same form): {text.line_text(i)!r}", path=path, line=i + 1)
 
 
 def _check_signs(path, text, f_lines, sub):
