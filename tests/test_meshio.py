@@ -330,6 +330,52 @@ def test_ply_ascii_malformed(tmp_path):
                         b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"))
 
 
+def test_ply_ascii_integer_values_outside_their_type(tmp_path):
+    # uchar colours of 300 and -5 used to be clipped silently
+    head = ply_header("ascii", 3, 1, ["float x", "float y", "float z", "uchar red",
+                                      "uchar green", "uchar blue"],
+                      ["list uchar int vertex_indices"])
+    faces = b"3 0 1 2\n"
+    ok = load_mesh(write(tmp_path, "ok.ply", head + b"0 0 0 255 0 0\n1 0 0 0 255 0\n"
+                         b"0 1 0 0 0 255.0\n" + faces))
+    np.testing.assert_array_equal(ok.colors, np.eye(3))
+    for name, rows, line, match in [
+            ("big.ply", b"0 0 0 300 0 0\n1 0 0 0 0 0\n0 1 0 0 0 0\n", 14,
+             r"record 0: property 'red' \(uchar\) must be an integer 0\.\.255, got 300"),
+            ("neg.ply", b"0 0 0 0 0 0\n1 0 0 0 -5 0\n0 1 0 0 0 0\n", 15,
+             r"record 1: property 'green' \(uchar\) must be an integer 0\.\.255, got -5"),
+            ("frac.ply", b"0 0 0 0 0 0\n1 0 0 0 0 0\n0 1 0 0 0 2.5\n", 16,
+             r"record 2: property 'blue' \(uchar\) .* got 2\.5")]:
+        with pytest.raises(MeshFormatError, match=rf"{name}, line {line}: element 'vertex' "
+                                                  + match) as info:
+            load_mesh(write(tmp_path, name, head + rows + faces))
+        assert info.value.line == line
+    # also in elements with lists, and in elements the reader then drops
+    extra = head.replace(b"element face", b"element note 1\nproperty short k\n"
+                         b"property list uchar int w\nelement face")
+    with pytest.raises(MeshFormatError, match=r"line 20: element 'note' record 0: property 'k' "
+                                              r"\(short\) must be an integer -32768\.\.32767"):
+        load_mesh(write(tmp_path, "note.ply", extra + b"0 0 0 0 0 0\n1 0 0 0 0 0\n"
+                        b"0 1 0 0 0 0\n40000 2 1 1\n" + faces))
+
+
+@pytest.mark.parametrize("header,match", [
+    (ply_header("ascii", 3, 1, ["float x", "float x", "float y", "float z"],
+                ["list uchar int vertex_indices"]),
+     r"header line 6: element 'vertex' declares property 'x' twice"),
+    (ply_header("ascii", 3, 1, ["float x", "float y", "float z"],
+                ["list uchar int vertex_indices", "list uchar int vertex_indices"]),
+     r"header line 10: element 'face' declares property 'vertex_indices' twice"),
+    (ply_header("ascii", 3, 1, ["float x", "float y", "float z"],
+                ["list uchar int vertex_indices"], "element vertex 1\nproperty float x\n"),
+     r"header line 6: element 'vertex' is declared twice"),
+])
+def test_ply_duplicate_declarations(tmp_path, header, match):
+    with pytest.raises(MeshFormatError, match=match) as info:
+        load_mesh(write(tmp_path, "dup.ply", header + b"0 0 0\n" * 4 + b"3 0 1 2\n"))
+    assert info.value.line == int(re.search(r"line (\d+)", match).group(1))
+
+
 # --- STL ------------------------------------------------------------------------------------
 def stl_binary(tris, header=b"solid looks like ascii"):
     out = header.ljust(80, b" ") + struct.pack("<I", len(tris))

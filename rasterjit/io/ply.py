@@ -8,7 +8,9 @@ elements and properties are walked past and dropped. Polygons are fan-triangulat
 Vertex properties understood: x y z; nx ny nz (or normal_x ...); red green blue [alpha]
 (also r g b a, diffuse_*; integer types scaled by the type maximum, floats clipped to 0..1);
 u v, s t, texture_u texture_v or texture_s texture_t. Faces: ``vertex_indices`` or
-``vertex_index`` (or the face element's only list property).
+``vertex_index`` (or the face element's only list property). An element declared twice, a
+property declared twice in one element, and an ASCII value that its integer type cannot hold
+(a uchar 300, -5 or 2.5) are MeshFileErrors.
 """
 import numpy as np
 
@@ -20,6 +22,8 @@ TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2"
          "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
          "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4", "double": "f8",
          "float64": "f8"}
+INT_NAMES = {"i1": "char", "u1": "uchar", "i2": "short", "u2": "ushort", "i4": "int",
+             "u4": "uint"}
 FORMATS = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}
 MAX_HEADER = 1 << 20
 NORMALS = (("nx", "ny", "nz"), ("normal_x", "normal_y", "normal_z"))
@@ -66,11 +70,18 @@ def _header(path, data):
             if len(words) != 3 or not words[2].isdigit():
                 raise MeshFileError(f"{where}: expected 'element <name> <count>', got {line!r}",
                                     path=path, line=no)
+            if any(el.name == words[1] for el in elements):
+                raise MeshFileError(f"{where}: element '{words[1]}' is declared twice",
+                                    path=path, line=no)
             elements.append(_Element(words[1], int(words[2]), no))
         elif words[0] == "property":
             if not elements:
                 raise MeshFileError(f"{where}: property before any element", path=path, line=no)
-            elements[-1].props.append(_property(path, no, words, line))
+            prop = _property(path, no, words, line)
+            if any(name == prop[0] for name, _, _ in elements[-1].props):
+                raise MeshFileError(f"{where}: element '{elements[-1].name}' declares "
+                                    f"property '{prop[0]}' twice", path=path, line=no)
+            elements[-1].props.append(prop)
         else:
             raise MeshFileError(f"{where}: unknown header keyword {words[0]!r}",
                                 path=path, line=no)
@@ -209,7 +220,7 @@ def _walk_error(path, el, end):
                             f"fractional or larger than any file", path=path)
 
 
-def _ascii_element(path, tokens, pos, el):
+def _ascii_element(path, tokens, pos, el, where):
     remaining = tokens.size - pos
     n_props = len(el.props)
     if el.count * n_props > remaining:
@@ -218,6 +229,9 @@ def _ascii_element(path, tokens, pos, el):
                             path=path)
     if not el.has_lists():
         arr = tokens[pos:pos + el.count * n_props].reshape(el.count, n_props)
+        for i, (name, item, _) in enumerate(el.props):
+            _check_ascii_int(path, el, name, item, arr[:, i],
+                             pos + np.arange(el.count) * n_props + i, where)
         return {n: arr[:, i] for i, (n, _, _) in enumerate(el.props)}, pos + arr.size
     is_list = np.array([c is not None for _, _, c in el.props], np.int64)
     offsets = np.empty((el.count, n_props), np.int64)
@@ -225,15 +239,40 @@ def _ascii_element(path, tokens, pos, el):
     end = _walk.ascii_record_offsets(tokens, pos, el.count, is_list, offsets, counts)
     _walk_error(path, el, end)
     out = {}
-    for i, (name, _, count) in enumerate(el.props):
+    for i, (name, item, count) in enumerate(el.props):
         if count is None:
             out[name] = tokens[offsets[:, i]]
+            _check_ascii_int(path, el, name, item, out[name], offsets[:, i], where)
         else:
             c = counts[:, i]
             first = np.cumsum(c) - c
             idx = np.repeat(offsets[:, i] - first, c) + np.arange(int(c.sum()))
             out[name] = (tokens[idx], c)
     return out, end
+
+
+def _check_ascii_int(path, el, name, item, values, token_index, where):
+    """Refuse ASCII values of an integer-typed scalar property that its type cannot hold
+    (a uchar colour of 300 or -5, or 2.5): they would be scaled or clipped silently. (List
+    items, the face indices, are checked against the vertex count by ``_faces``.)"""
+    if item[0] not in "iu" or not values.size:
+        return
+    info = np.iinfo(item)
+    ok = (values >= info.min) & (values <= info.max) & (values == np.floor(values))
+    if ok.all():
+        return
+    r = int(np.flatnonzero(~ok)[0])
+    no = _ascii_line(*where, int(token_index[r]))
+    raise MeshFileError(f"{path}{_text.at_line(no)}: element '{el.name}' record {r}: property "
+                        f"'{name}' ({INT_NAMES[item]}) must be an integer "
+                        f"{info.min}..{info.max}, got {values[r]:g}", path=path, line=no)
+
+
+def _ascii_line(data, pos, sub, k):
+    """The 1-based file line of token ``k`` of the ASCII body ``sub`` (which starts at byte
+    ``pos`` of ``data``); for error messages only."""
+    head = data[:pos + int(np.flatnonzero(_text.token_starts(sub))[k])]
+    return 1 + head.count(b"\n") + head.count(b"\r") - head.count(b"\r\n")
 
 
 def _body(path, data, fmt, elements, pos):
@@ -247,7 +286,7 @@ def _body(path, data, fmt, elements, pos):
                                 path=path)
         tpos = 0
         for el in elements:
-            values[el.name], tpos = _ascii_element(path, tokens, tpos, el)
+            values[el.name], tpos = _ascii_element(path, tokens, tpos, el, (data, pos, sub))
         return values
     endian = FORMATS[fmt]
     for el in elements:
