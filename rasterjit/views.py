@@ -27,10 +27,16 @@ def default_lights():
 
 def fit_camera(pipe, mesh, azimuth=0.0, elevation=0.0):
     """Point ``pipe``'s camera at ``mesh`` so its bounding sphere fills the view, from the
-    default direction turned by ``azimuth`` (about the up axis) and ``elevation`` degrees."""
-    lo, hi = mesh.bounds()
+    default direction turned by ``azimuth`` (about the up axis) and ``elevation`` degrees.
+
+    Scale-free: distance, near and far follow the bounding sphere's radius whatever its size
+    (a mesh 1e-30 across fills the frame like one 1 across). Only a mesh without extent (all
+    vertices at one point) gets a stand-in radius of 1e-12."""
+    lo, hi = mesh.bounds()              # float64: the float32 extent cannot under/overflow
     center = (lo + hi) / 2
-    radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-12)
+    radius = float(np.linalg.norm(hi - lo)) / 2
+    if not 0.0 < radius < np.inf:
+        radius = 1e-12
     direction = VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
     turn = transforms.rotate_y(azimuth)[:3, :3] @ transforms.rotate_x(-elevation)[:3, :3]
     direction = turn @ direction

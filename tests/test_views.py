@@ -18,6 +18,25 @@ def test_fit_camera_frames_the_mesh():
     assert abs(cols.mean() - 80) < 16 and abs(rows.mean() - 60) < 16
 
 
+def test_fit_camera_is_scale_free(tmp_path):
+    # a triangle 1e-30 across used to render background only (the radius was clamped to 1e-12)
+    tri = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float64)
+    unit = views.render_view(rj.Mesh(tri, [[0, 1, 2]]), 64, 48)
+    assert 0.05 < (unit.depth < 1).mean() < 0.9
+    for size in (1e-30, 1e-20, 1e30):
+        pipe = views.render_view(rj.Mesh(tri * size, [[0, 1, 2]]), 64, 48)
+        np.testing.assert_array_equal(pipe.depth < 1, unit.depth < 1)
+        np.testing.assert_array_equal(pipe.to_array(), unit.to_array())
+    tiny = str(tmp_path / "tiny.obj")
+    (tmp_path / "tiny.obj").write_text("v 0 0 0\nv 1e-30 0 0\nv 0 1e-30 0\nf 1 2 3\n")
+    out = str(tmp_path / "tiny.png")
+    assert cli.main(["view", tiny, "-o", out, "--width", "64", "--height", "48", "-q"]) == 0
+    np.testing.assert_array_equal(np.asarray(Image.open(out)), unit.to_array())
+    # without extent (one point) there is nothing to scale by: the stand-in radius as before
+    point = views.render_view(rj.Mesh(np.zeros((3, 3)), [[0, 1, 2]]), 16, 12)
+    assert not (point.depth < 1).any()
+
+
 def test_inside_out_meshes_are_flipped_for_viewing():
     sphere = rj.shapes.sphere(1.0, 32, 16)
     assert views.signed_volume(sphere) > 0
