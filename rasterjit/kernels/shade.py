@@ -519,9 +519,12 @@ def lambert_rows(lit, c0, c1, sx, yn, planes, dir_lights, rgba):
     shading pass on one thread, with ``row_runs``: 16.2 -> 12.2 ms)."""
     n = (c1 - c0 + LANES - 1) & -LANES
     red, green, blue = lit[0, :n], lit[1, :n], lit[2, :n]
-    red[:] = rgba[0]
-    green[:] = rgba[1]
-    blue[:] = rgba[2]
+    real = lit.dtype.type
+    r0, g0, b0 = real(rgba[0]), real(rgba[1]), real(rgba[2])
+    if dir_lights.shape[0] == 0:
+        red[:] = r0
+        green[:] = g0
+        blue[:] = b0
     ax, bx = planes[0], planes[1] * yn + planes[2]
     ay, by = planes[3], planes[4] * yn + planes[5]
     az, bz = planes[6], planes[7] * yn + planes[8]
@@ -536,9 +539,9 @@ def lambert_rows(lit, c0, c1, sx, yn, planes, dir_lights, rgba):
             nz = az * xn + bz
             ndotl = (nx * lx + ny * ly + nz * lz) * normal_scale(nx, ny, nz, at * xn + bt)
             ndotl = ndotl if ndotl > 0.0 else 0.0
-            red[i] += ndotl * kr
-            green[i] += ndotl * kg
-            blue[i] += ndotl * kb
+            red[i] = (r0 if k == 0 else red[i]) + ndotl * kr     # the first light starts
+            green[i] = (g0 if k == 0 else green[i]) + ndotl * kg     # from rgba: no
+            blue[i] = (b0 if k == 0 else blue[i]) + ndotl * kb       # separate fill loop
 
 
 @inline_kernel
@@ -546,12 +549,14 @@ def store_run(row_color, c0, n, lit, alpha):
     """``lit[:, :n]`` (``lambert_rows``) and ``alpha`` into the RGBA pixels ``c0..c0+n-1``
     of ``row_color``."""
     red, green, blue = lit[0], lit[1], lit[2]
+    a = row_color.dtype.type(alpha)
+    base = np.uint64(4 * c0)                    # unsigned: no negative-index fix-ups
     for i in range(n):
-        q = 4 * (c0 + i)
+        q = base + np.uint64(4 * i)
         row_color[q] = red[i]
-        row_color[q + 1] = green[i]
-        row_color[q + 2] = blue[i]
-        row_color[q + 3] = alpha
+        row_color[q + np.uint64(1)] = green[i]
+        row_color[q + np.uint64(2)] = blue[i]
+        row_color[q + np.uint64(3)] = a
 
 
 @kernel
@@ -692,15 +697,15 @@ def cached_planes(faces, clip, normals, eye, f, c, prev_runs, n_prev, k, prev_pl
     of them that end after ``c``, from run ``k`` on. Found, its planes are copied: the
     same numbers (bit-identical) without the 18 vertex loads. Returns where the next run's
     search starts."""
-    while k < n_prev and prev_runs[1, k] <= c:
+    while k < n_prev and prev_runs[1, np.uint64(k)] <= c:
         k += 1
     stop = min(k + RUN_WINDOW, n_prev)
     j = k
-    while j < stop and prev_runs[0, j] != f:
+    while j < stop and prev_runs[0, np.uint64(j)] != f:
         j += 1
     if j < stop:
         for m in range(12 if eye is None else N_PLANES):
-            out[m] = prev_planes[j, m]
+            out[m] = prev_planes[np.uint64(j), m]
     else:
         run_planes(faces, clip, normals, eye, f, out)
     return k
@@ -716,18 +721,20 @@ def gather_run(planes, c0, c1, sx, yn, eye, attr, columns, at):
     bz, bt = planes[7] * yn + planes[8], planes[10] * yn + planes[11]
     for q in range(c1 - c0):
         xn = (c0 + q + 0.5) * sx - 1.0
-        columns[at + q] = c0 + q
-        attr[0, at + q] = planes[0] * xn + bx
-        attr[1, at + q] = planes[3] * xn + by
-        attr[2, at + q] = planes[6] * xn + bz
-        attr[3, at + q] = planes[9] * xn + bt
+        slot = np.uint64(at + q)                # unsigned: no negative-index fix-ups
+        columns[slot] = c0 + q
+        attr[0, slot] = planes[0] * xn + bx
+        attr[1, slot] = planes[3] * xn + by
+        attr[2, slot] = planes[6] * xn + bz
+        attr[3, slot] = planes[9] * xn + bt
     if eye is not None:
         ex, ey, ez = planes[13] * yn + planes[14], planes[16] * yn + planes[17], planes[19] * yn + planes[20]
         for q in range(c1 - c0):
             xn = (c0 + q + 0.5) * sx - 1.0
-            attr[4, at + q] = planes[12] * xn + ex
-            attr[5, at + q] = planes[15] * xn + ey
-            attr[6, at + q] = planes[18] * xn + ez
+            slot = np.uint64(at + q)
+            attr[4, slot] = planes[12] * xn + ex
+            attr[5, slot] = planes[15] * xn + ey
+            attr[6, slot] = planes[18] * xn + ez
 
 
 @inline_kernel
@@ -868,12 +875,13 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
         light_gathered(attr, columns, gathered, sx, yn, dir_lights, rgba, ray, eye,
                        shininess, whole, lit)
         red, green, blue = lit[0], lit[1], lit[2]
+        a = row_color.dtype.type(rgba[3])
         for i in range(gathered):
-            q = 4 * columns[i]
+            q = np.uint64(4 * columns[i])       # unsigned: no negative-index fix-ups
             row_color[q] = red[i]
-            row_color[q + 1] = green[i]
-            row_color[q + 2] = blue[i]
-            row_color[q + 3] = rgba[3]
+            row_color[q + np.uint64(1)] = green[i]
+            row_color[q + np.uint64(2)] = blue[i]
+            row_color[q + np.uint64(3)] = a
 
 
 @fragment_kernel
