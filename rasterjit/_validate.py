@@ -290,3 +290,21 @@ def number(value, name, minimum, maximum):
     if not minimum <= value <= maximum:
         raise InputError(f"{name} must lie in {minimum:g}..{maximum:g}, got {value!r}")
     return value
+
+
+class Checked:
+    """Base of the small value classes (``Material``, the lights) whose attributes are
+    checked on every assignment, the constructor's included, so a field changed after
+    construction gets the same clear error as one passed in (the packed arrays the kernels
+    read are built from these values with no further checks). ``_CHECKS`` maps each field
+    to ``check(value, name)``, which returns the value to store or raises InputError /
+    InputTypeError; assigning any other name is an AttributeError."""
+
+    _CHECKS = {}
+
+    def __setattr__(self, name, value):
+        check = self._CHECKS.get(name)
+        if check is None:
+            raise AttributeError(f"{type(self).__name__} has no attribute {name!r} "
+                                 f"(fields: {', '.join(self._CHECKS)})")
+        object.__setattr__(self, name, check(value, name))

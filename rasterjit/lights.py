@@ -26,11 +26,37 @@ def _vector3(value, name, nonzero=False):
     return arr
 
 
-def _attenuation(value):
-    arr = v.float_point(value, "attenuation", dims=3)
+def _direction(value, name):
+    return _vector3(value, name, nonzero=True)
+
+
+def _attenuation(value, name="attenuation"):
+    arr = v.float_point(value, name, dims=3)
     if arr.min() < 0 or not arr.any():
-        raise InputError(f"attenuation (kc, kl, kq) must be >= 0 and not all zero, got {value!r}")
+        raise InputError(f"{name} (kc, kl, kq) must be >= 0 and not all zero, got {value!r}")
     return arr
+
+
+def _rgb(value, name):
+    return color4(value, name)[:3]
+
+
+def _space(value, name):
+    return v.choice(value, name, SPACES)
+
+
+def _cutoff(value, name):
+    value = _real(value, name)
+    if not (0.0 <= value <= 90.0 or value == 180.0):
+        raise InputError(f"{name} must be in 0..90 degrees or 180, got {value!r}")
+    return value
+
+
+def _exponent(value, name):
+    value = _real(value, name)
+    if not 0.0 <= value <= 128.0:
+        raise InputError(f"{name} must be in 0..128, got {value!r}")
+    return value
 
 
 def _real(value, name):
@@ -51,47 +77,54 @@ def _unit(vec):
     return scaled / np.linalg.norm(scaled)
 
 
-class AmbientLight:
+# Every light's fields may be changed after construction and are checked as the
+# constructor checks them (``v.Checked``).
+class AmbientLight(v.Checked):
     """Scene ambient light: adds ``color`` × the material's ambient colour everywhere."""
 
+    _CHECKS = {"color": _rgb}
+
     def __init__(self, color=(0.2, 0.2, 0.2)):
-        self.color = color4(color, "color")[:3]
+        self.color = color
 
 
-class DirectionalLight:
+class DirectionalLight(v.Checked):
     """A light at infinity; ``direction`` is the way the light travels (into the scene)."""
 
+    _CHECKS = {"direction": _direction, "color": _rgb, "space": _space}
+
     def __init__(self, direction=(0.0, 0.0, -1.0), color=(1.0, 1.0, 1.0), space="world"):
-        self.direction = _vector3(direction, "direction", nonzero=True)
-        self.color = color4(color, "color")[:3]
-        self.space = v.choice(space, "space", SPACES)
+        self.direction = direction
+        self.color = color
+        self.space = space
 
 
-class PointLight:
+class PointLight(v.Checked):
     """A light at ``position`` shining in all directions, attenuated 1/(kc + kl·d + kq·d²)."""
+
+    _CHECKS = {"position": _vector3, "color": _rgb, "attenuation": _attenuation,
+               "space": _space}
 
     def __init__(self, position=(0.0, 0.0, 0.0), color=(1.0, 1.0, 1.0), attenuation=(1, 0, 0),
                  space="world"):
-        self.position = _vector3(position, "position")
-        self.color = color4(color, "color")[:3]
-        self.attenuation = _attenuation(attenuation)
-        self.space = v.choice(space, "space", SPACES)
+        self.position = position
+        self.color = color
+        self.attenuation = attenuation
+        self.space = space
 
 
 class SpotLight(PointLight):
     """A point light restricted to a cone around ``direction`` (half-angle ``cutoff`` degrees,
     0..90, or 180 for no cone), brightest on its axis as cos(angle)^exponent."""
 
+    _CHECKS = dict(PointLight._CHECKS, direction=_direction, cutoff=_cutoff,
+                   exponent=_exponent)
+
     def __init__(self, position=(0.0, 0.0, 0.0), direction=(0.0, 0.0, -1.0),
                  color=(1.0, 1.0, 1.0), cutoff=30.0, exponent=0.0, attenuation=(1, 0, 0),
                  space="world"):
         super().__init__(position, color, attenuation, space)
-        self.direction = _vector3(direction, "direction", nonzero=True)
-        cutoff, exponent = _real(cutoff, "cutoff"), _real(exponent, "exponent")
-        if not (0.0 <= cutoff <= 90.0 or cutoff == 180.0):
-            raise InputError(f"cutoff must be in 0..90 degrees or 180, got {cutoff!r}")
-        if not 0.0 <= exponent <= 128.0:
-            raise InputError(f"exponent must be in 0..128, got {exponent!r}")
+        self.direction = direction
         self.cutoff = cutoff
         self.exponent = exponent
 

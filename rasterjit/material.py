@@ -31,7 +31,38 @@ def color4(value, name, alpha=1.0):
     return arr
 
 
-class Material:
+def _diffuse(value, name):
+    rgba = color4(value, name)
+    if not 0.0 <= rgba[3] <= 1.0:
+        raise InputError(f"{name} alpha must lie in 0..1, got {rgba[3]}")
+    return rgba
+
+
+def _optional_color(value, name):
+    return None if value is None else color4(value, name)
+
+
+def _real_in(low, high):
+    """A check for a real number in low..high (high None: no upper bound)."""
+    def check(value, name):
+        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+            raise InputTypeError(f"{name} must be a number, got {value!r}"[:200])
+        value = float(value)
+        if not (low <= value and (high is None or value <= high)) or not np.isfinite(value):
+            limit = f"be a finite number >= {low:g}" if high is None else f"lie in {low:g}..{high:g}"
+            raise InputError(f"{name} must {limit}, got {value!r}")
+        return value
+    return check
+
+
+def _texture(value, name):
+    if value is not None and not isinstance(value, Texture):
+        raise InputTypeError(f"{name} must be a rasterjit.Texture or None, got "
+                             f"{type(value).__name__}")
+    return value
+
+
+class Material(v.Checked):
     """Surface reflectance for OpenGL-style lighting.
 
     ``diffuse`` (default 0.8 grey) with alpha as opacity; ``ambient`` None means "the same as
@@ -51,33 +82,30 @@ class Material:
     ``texture_mode`` "modulate" (default: the texture multiplies the diffuse colour, and the
     ambient colour when that follows the diffuse; alpha too) or "replace" (the texture's
     rgba is the colour, unlit; OpenGL's GL_REPLACE). Details in ``kernels/fragment.py``.
+
+    Every field may be changed after construction and is checked as the constructor checks
+    it (``v.Checked``).
     """
+
+    _CHECKS = {
+        "diffuse": _diffuse, "ambient": _optional_color, "specular": color4, "emission": color4,
+        "shininess": _real_in(0.0, None), "model": lambda x, n: v.choice(x, n, REFLECTANCE_MODELS),
+        "roughness": _real_in(0.0, 1.0), "texture": _texture,
+        "texture_mode": lambda x, n: v.choice(x, n, TEXTURE_MODES),
+    }
 
     def __init__(self, diffuse=(0.8, 0.8, 0.8), ambient=None, specular=(0.0, 0.0, 0.0),
                  shininess=32.0, emission=(0.0, 0.0, 0.0), model="blinn-phong",
                  roughness=0.5, texture=None, texture_mode="modulate"):
-        self.diffuse = color4(diffuse, "diffuse")
-        if not 0.0 <= self.diffuse[3] <= 1.0:
-            raise InputError(f"diffuse alpha must lie in 0..1, got {self.diffuse[3]}")
-        self.ambient = None if ambient is None else color4(ambient, "ambient")
-        self.specular = color4(specular, "specular")
-        self.emission = color4(emission, "emission")
-        if isinstance(shininess, (bool, np.bool_)) or not isinstance(shininess, numbers.Real):
-            raise InputTypeError(f"shininess must be a number, got {shininess!r}")
-        if not np.isfinite(shininess) or shininess < 0:
-            raise InputError(f"shininess must be a finite number >= 0, got {shininess!r}")
-        self.shininess = float(shininess)
-        self.model = v.choice(model, "model", REFLECTANCE_MODELS)
-        if isinstance(roughness, (bool, np.bool_)) or not isinstance(roughness, numbers.Real):
-            raise InputTypeError(f"roughness must be a number, got {roughness!r}")
-        if not 0.0 <= roughness <= 1.0:                  # NaN fails too
-            raise InputError(f"roughness must lie in 0..1, got {roughness!r}")
-        self.roughness = float(roughness)
-        if texture is not None and not isinstance(texture, Texture):
-            raise InputTypeError(f"texture must be a rasterjit.Texture or None, got "
-                            f"{type(texture).__name__}")
+        self.diffuse = diffuse
+        self.ambient = ambient
+        self.specular = specular
+        self.emission = emission
+        self.shininess = shininess
+        self.model = model
+        self.roughness = roughness
         self.texture = texture
-        self.texture_mode = v.choice(texture_mode, "texture_mode", TEXTURE_MODES)
+        self.texture_mode = texture_mode
 
     def packed(self):
         """The (17,) float64 array ``kernels/shade.py`` documents."""

@@ -492,6 +492,55 @@ def test_light_position_beyond_float64_in_eye_space_is_refused():
         pipe.draw(rj.shapes.cube())
 
 
+@pytest.mark.parametrize("make, field, value, word", [
+    (rj.Material, "diffuse", (1, 2), "diffuse"),
+    (rj.Material, "diffuse", (1, 1, 1, 2), "diffuse alpha"),
+    (rj.Material, "shininess", "8", "shininess must be a number"),
+    (rj.Material, "roughness", 1.5, "roughness"),
+    (rj.Material, "model", "lambertian", "model"),
+    (rj.Material, "texture", 3, "texture"),
+    (rj.Material, "emission", np.nan, "emission"),
+    (rj.DirectionalLight, "direction", (0, 0, 0), "direction"),
+    (rj.DirectionalLight, "color", (1, 2), "color"),
+    (rj.PointLight, "attenuation", (0, 0, 0), "attenuation"),
+    (rj.PointLight, "position", (0, 0), "position"),
+    (rj.SpotLight, "cutoff", 120, "cutoff"),
+    (rj.SpotLight, "exponent", "a", "exponent must be a number"),
+    (rj.AmbientLight, "color", -1, "color"),
+])
+def test_fields_changed_after_construction_are_checked(make, field, value, word):
+    # the packed arrays the kernels read are built from these fields without further checks
+    obj = make()
+    before = getattr(obj, field)
+    with pytest.raises((ValueError, TypeError), match=word):
+        setattr(obj, field, value)
+    after = getattr(obj, field)
+    assert after is before or np.array_equal(after, before)        # left as it was
+    with pytest.raises(AttributeError, match="no attribute"):
+        obj.colour = (1, 0, 0)                                      # a misspelt field
+
+
+def test_fields_changed_after_construction_take_effect():
+    pipe = rj.Pipeline(48, 36)
+    pipe.view = rj.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0))
+    pipe.projection = rj.perspective(40, 48 / 36, 0.5, 10)
+    light = rj.DirectionalLight((0, 0, -1), (1, 1, 1))
+    pipe.lights = [light]
+    material = rj.Material(diffuse=(0.8, 0.8, 0.8))
+    sphere = rj.shapes.sphere(1.0, 32, 16)
+    images = []
+    for change in (None, ("diffuse", (1.0, 0.0, 0.0)), ("color", (0.0, 1.0, 0.0))):
+        if change is not None:
+            target = material if change[0] == "diffuse" else light
+            setattr(target, *change)
+        pipe.clear()
+        pipe.draw(sphere, material=material, shading="phong")
+        images.append(pipe.color[18, 24, :3].copy())         # the sphere's centre
+    assert np.allclose(images[0], images[0][0]) and images[0][0] > 0.5       # grey
+    assert images[1][0] > 0.5 and images[1][1] == 0 and images[1][2] == 0    # red diffuse
+    assert np.all(images[2] == 0)        # red diffuse under a green light: black
+
+
 def test_showcase_microfacet_row_goes_from_glossy_to_rough():
     import os
     from rasterjit.io import render_scene
