@@ -12,6 +12,7 @@ visible pixel once (visibility first, then shading). Meshes of more than ``_ONE_
 faces run setup, bin and raster over batches of ``_BATCH_FACES`` faces, so the per-triangle
 work arrays are sized to a batch; shading still runs once, after the last batch.
 """
+import math
 import numbers
 import time
 
@@ -195,7 +196,7 @@ class Pipeline:
         Returns the number of fragments written (that passed the depth and alpha tests)."""
         if not isinstance(mesh, Mesh):
             raise InputTypeError(f"mesh must be a rasterjit.Mesh, got {type(mesh).__name__}")
-        material = Material() if material is None else material
+        material = _DEFAULT_MATERIAL if material is None else material
         if not isinstance(material, Material):
             raise InputTypeError(f"material must be a rasterjit.Material, "
                                  f"got {type(material).__name__}")
@@ -305,6 +306,9 @@ class _StageClock:
         self._last = now
 
 
+_DEFAULT_MATERIAL = Material()          # draw's default: never handed out, only packed
+
+
 def _invertible(m, name):
     """A checked 4x4 matrix that must be invertible (a transform that flattens space
     leaves no normals, depth or coverage to speak of)."""
@@ -373,7 +377,7 @@ class _DrawState:
         """An uninitialized C-contiguous array of ``shape`` and ``dtype``: a view of the
         pipeline's buffer ``name``, grown when too small."""
         dtype = np.dtype(dtype)
-        size = int(np.prod(shape)) * dtype.itemsize
+        size = int(math.prod(shape) if isinstance(shape, tuple) else shape) * dtype.itemsize
         store = self.buffers.get(name)
         if store is None or store.size < size:
             kept = sum(b.size for key, b in self.buffers.items() if key != name)
