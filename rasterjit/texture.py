@@ -46,24 +46,33 @@ class Texture:
     paintings are) and are decoded to linear once, before mipmapping (GL_SRGB8_ALPHA8).
     Texture coordinate (0, 0) is the bottom-left corner of the image, (1, 1) the top-right.
 
-    Attributes: ``texels`` (H, W, 4) float32 read-only, level 0 in image orientation (row 0
-    at the top); ``channels`` (the source's channel count); ``width``, ``height``;
-    ``filter``; ``wrap`` as a (wrap_u, wrap_v) pair of names.
+    Attributes, all read-only (the texels and mipmaps are built for them once: make a new
+    Texture to change one): ``texels`` (H, W, 4) float32, level 0 in image orientation (row
+    0 at the top); ``channels`` (the source's channel count); ``width``, ``height``;
+    ``filter``; ``wrap`` as a (wrap_u, wrap_v) pair of names; ``srgb``.
     """
 
     def __init__(self, image, filter="bilinear", wrap="repeat", srgb=False):
-        self.filter = v.choice(filter, "filter", FILTERS)
-        self.wrap = _wrap_pair(wrap)
+        self._filter = v.choice(filter, "filter", FILTERS)
+        self._wrap = _wrap_pair(wrap)
         if not isinstance(srgb, (bool, np.bool_)):
             raise InputTypeError(f"srgb must be True or False, got {srgb!r}")
-        self.srgb = bool(srgb)
-        rgba, self.channels = _load(image, TEXEL_BYTES[self.filter])
-        if self.srgb:                   # decode once, so filtering and mipmaps are linear
+        self._srgb = bool(srgb)
+        rgba, self._channels = _load(image, TEXEL_BYTES[self._filter])
+        if self._srgb:                  # decode once, so filtering and mipmaps are linear
             rgba[:, :, :3] = srgb_decode(np.clip(rgba[:, :, :3], 0.0, 1.0))
-        levels = mipmap_chain(rgba) if self.filter == "trilinear" else [rgba]
+        levels = mipmap_chain(rgba) if self._filter == "trilinear" else [rgba]
         self._flat, self._table = _pack(levels)
-        self.height, self.width = rgba.shape[:2]
-        self.texels = self.level(0)
+        self._height, self._width = rgba.shape[:2]
+        self._texels = self.level(0)
+
+    filter = property(lambda self: self._filter, doc='"nearest", "bilinear" or "trilinear"')
+    wrap = property(lambda self: self._wrap, doc="(wrap_u, wrap_v) names")
+    srgb = property(lambda self: self._srgb, doc="whether the image was decoded from sRGB")
+    channels = property(lambda self: self._channels, doc="the source image's channel count")
+    width = property(lambda self: self._width, doc="W, texels per row of level 0")
+    height = property(lambda self: self._height, doc="H, rows of level 0")
+    texels = property(lambda self: self._texels, doc="(H, W, 4) float32 level 0, read-only")
 
     @classmethod
     def checker(cls, cells=8, size=256, colors=((1.0, 1.0, 1.0), (0.0, 0.0, 0.0)), **kwargs):

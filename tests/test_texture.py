@@ -411,3 +411,17 @@ def test_sample_span_is_sample_at_pixel_by_pixel(filter, wrap):
                                                         (c0 + n - 0.5) * sx - 1.0, yn,
                                                         filter == "nearest")
     assert filter == "trilinear" or fast > 60, fast            # both paths were taken
+
+
+def test_texture_attributes_are_read_only():
+    # the texels, mipmaps and kernel codes are built for them once: changing one afterwards
+    # (a bilinear texture told it is trilinear has no mipmaps) must not reach the kernels
+    tex = Texture(np.zeros((4, 8, 3), np.uint8), filter="bilinear")
+    for name, value in (("filter", "trilinear"), ("wrap", ("clamp", "clamp")), ("srgb", True),
+                        ("width", 16), ("height", 2), ("channels", 4),
+                        ("texels", np.zeros((4, 8, 4), np.float32))):
+        with pytest.raises(AttributeError):
+            setattr(tex, name, value)
+    assert (tex.filter, tex.wrap, tex.width, tex.height, tex.levels) == (
+        "bilinear", ("repeat", "repeat"), 8, 4, 1)
+    assert not tex.texels.flags.writeable
