@@ -8,7 +8,6 @@ w = 0, no attenuation); point and spot lights attenuate by 1/(kc + kl·d + kq·d
 lights only inside its cone (``cutoff`` in degrees from its axis, 0..90, or 180 for no
 cone) with intensity cos(angle)^exponent. AmbientLights add up to the scene ambient.
 """
-import numbers
 
 import numpy as np
 
@@ -46,24 +45,14 @@ def _space(value, name):
 
 
 def _cutoff(value, name):
-    value = _real(value, name)
+    value = v.number(value, name, -np.inf, np.inf)
     if not (0.0 <= value <= 90.0 or value == 180.0):
         raise InputError(f"{name} must be in 0..90 degrees or 180, got {value!r}")
     return value
 
 
 def _exponent(value, name):
-    value = _real(value, name)
-    if not 0.0 <= value <= 128.0:
-        raise InputError(f"{name} must be in 0..128, got {value!r}")
-    return value
-
-
-def _real(value, name):
-    """A real number as a float (bools, strings, arrays refused with InputTypeError)."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise InputTypeError(f"{name} must be a number, got {v._describe(value)}")
-    return float(value)
+    return v.number(value, name, 0.0, 128.0)
 
 
 def _unit(vec):

@@ -4,7 +4,6 @@ Owns ``Material`` and its packed layout (documented in ``kernels/shade.py``). Co
 a scalar (grey), RGB or RGBA, linear, usually in 0..1 (values above 1 are allowed for
 emission and light-like effects). The diffuse alpha is the surface's opacity.
 """
-import numbers
 
 import numpy as np
 
@@ -42,17 +41,11 @@ def _optional_color(value, name):
     return None if value is None else color4(value, name)
 
 
-def _real_in(low, high):
-    """A check for a real number in low..high (high None: no upper bound)."""
-    def check(value, name):
-        if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-            raise InputTypeError(f"{name} must be a number, got {value!r}"[:200])
-        value = float(value)
-        if not (low <= value and (high is None or value <= high)) or not np.isfinite(value):
-            limit = f"be a finite number >= {low:g}" if high is None else f"lie in {low:g}..{high:g}"
-            raise InputError(f"{name} must {limit}, got {value!r}")
-        return value
-    return check
+def _shininess(value, name):
+    value = v.number(value, name, 0.0, np.inf)
+    if not np.isfinite(value):
+        raise InputError(f"{name} must be a finite number >= 0, got {value!r}")
+    return value
 
 
 def _texture(value, name):
@@ -89,8 +82,8 @@ class Material(v.Checked):
 
     _CHECKS = {
         "diffuse": _diffuse, "ambient": _optional_color, "specular": color4, "emission": color4,
-        "shininess": _real_in(0.0, None), "model": lambda x, n: v.choice(x, n, REFLECTANCE_MODELS),
-        "roughness": _real_in(0.0, 1.0), "texture": _texture,
+        "shininess": _shininess, "model": lambda x, n: v.choice(x, n, REFLECTANCE_MODELS),
+        "roughness": lambda x, n: v.number(x, n, 0.0, 1.0), "texture": _texture,
         "texture_mode": lambda x, n: v.choice(x, n, TEXTURE_MODES),
     }
 

@@ -13,7 +13,6 @@ faces run setup, bin and raster over batches of ``_BATCH_FACES`` faces, so the p
 work arrays are sized to a batch; shading still runs once, after the last batch.
 """
 import math
-import numbers
 import time
 
 import numpy as np
@@ -260,9 +259,7 @@ class Pipeline:
             raise InputError(f"segments must have shape (N, 2, 3) or (N, 6), got {pts.shape}")
         pts = v.float_points(pts.reshape(-1, 3), "segments", dims=3)
         model = np.eye(4) if model is None else _invertible(model, "model")
-        if isinstance(depth_bias, (bool, np.bool_)) or not isinstance(depth_bias, numbers.Real):
-            raise InputTypeError(f"depth_bias must be a number, got {depth_bias!r}"[:120])
-        bias = float(depth_bias)
+        bias = v.number(depth_bias, "depth_bias", -np.inf, np.inf)
         if not np.isfinite(bias):
             raise InputError(f"depth_bias must be finite, got {depth_bias!r}")
         if not isinstance(depth_write, (bool, np.bool_)):
