@@ -187,3 +187,41 @@ def test_phong_lights(benchmark, n_lights):
     benchmark.extra_info["unlit_ms"] = round(unlit_ms, 2)
     benchmark.extra_info["vs_unlit"] = round(ms / unlit_ms, 2)
     benchmark.extra_info["stage_ms"] = {k: round(v, 2) for k, v in pipe.stats["ms"].items()}
+
+
+def small_objects():
+    """100 spheres of 200 triangles (radius 0.1, about 50 px across) on a 10x10 grid in the
+    sphere scene's frame: their model matrices, and the same triangles as one mesh."""
+    ball = rj.shapes.sphere_with_triangles(200, radius=0.1)
+    models = [rj.translate(x, y, 0.0) for x in np.linspace(-1.8, 1.8, 10)
+              for y in np.linspace(-0.95, 0.95, 10)]
+    n = ball.n_vertices
+    merged = rj.Mesh(np.concatenate([ball.vertices + m[:3, 3] for m in models]),
+                     np.concatenate([ball.faces + i * n for i in range(len(models))]),
+                     normals=np.tile(ball.normals, (len(models), 1)))
+    return ball, models, merged
+
+
+@pytest.mark.parametrize("draws", ["100 draws", "one merged draw"])
+def test_many_small_objects(benchmark, draws):
+    """A scene of many small objects, Phong: one draw per object (placed by its model
+    matrix), against the same 20k triangles merged into one mesh, so the difference is what
+    100 draws cost beyond their triangles (a draw works on the bands of rows its triangles
+    touch, not on the whole 1920x1080 frame)."""
+    benchmark.group = "many small objects: 100 spheres of 200 triangles"
+    pipe = sphere_pipe()
+    ball, models, merged = small_objects()
+    if draws == "100 draws":
+        def frame():
+            for model in models:
+                pipe.draw(ball, model=model, shading="phong")
+    else:
+        def frame():
+            pipe.draw(merged, shading="phong")
+    frame()
+    benchmark.pedantic(frame, setup=pipe.clear, rounds=15, iterations=1)
+    ms = benchmark.stats.stats.median * 1e3
+    benchmark.extra_info["ms"] = round(ms, 2)
+    benchmark.extra_info["draws"] = len(models) if draws == "100 draws" else 1
+    benchmark.extra_info["triangles_per_s"] = merged.n_faces / ms * 1e3
+    benchmark.extra_info["coverage"] = round(float((pipe.depth < 1).mean()), 4)

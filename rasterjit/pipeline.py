@@ -12,6 +12,7 @@ visible pixel once (visibility first, then shading). Meshes of more than ``_ONE_
 faces run setup, bin and raster over batches of ``_BATCH_FACES`` faces, so the per-triangle
 work arrays are sized to a batch; shading still runs once, after the last batch.
 """
+import functools
 import math
 import time
 
@@ -53,6 +54,10 @@ _BATCH_FACES = 1 << 20
 # record slots: handing work to another thread costs 30-100 us on this machine, about what
 # a thread takes for 8k vertices, 2k faces' setup or 8k slots' binning.
 _MIN_VERTICES, _MIN_FACES, _MIN_SLOTS = 8192, 2048, 8192
+# The raster and shading stages work on the bands the draw has records in: a thread gets
+# at least this much of it, counted as the bands' pixels plus _ITEM_PIXELS per band record
+# (a small record costs about what 8 pixels of a band do).
+_MIN_BAND_WORK, _ITEM_PIXELS = 1 << 16, 8
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
@@ -472,12 +477,28 @@ class _DrawState:
         self.run(parallel.bin_stage, self.rec_face, self.rec_box, self.n_faces, self.slots,
                  offsets, self.items, items=(int(self.slots.sum()), _MIN_SLOTS))
 
+    def band_work(self, touched):
+        """``run``'s ``items`` for a stage over the bands flagged in ``touched``: their pixels
+        plus ``_ITEM_PIXELS`` per record in this batch's band lists."""
+        pixels = int(np.count_nonzero(touched)) * BAND_ROWS * self.width
+        return pixels + _ITEM_PIXELS * self.items.shape[0], _MIN_BAND_WORK
+
     def raster_stage(self, depth_write, first, last):
         """Rasterize the batch's records (``first``, ``last``: the draw's first and last
         batch). "less" with depth writes works on visibility words (``kernels/raster.py``):
         per worker and band when the draw is one batch, else on words for the whole frame,
-        packed before the first batch and unpacked after the last."""
+        packed before the first batch and unpacked after the last.
+
+        Only the bands with records are rasterized, and ``touched`` flags the bands any
+        batch had records in: the ids of those bands are this draw's (-1 where it drew
+        nothing), the others are not written and the shading skips them."""
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
+        has_records = (np.diff(self.band_start) > 0).view(np.uint8)
+        if first:
+            self.touched = np.zeros(has_records.shape[0], np.uint8)
+        before = self.touched
+        self.touched = before | has_records
+        items = self.band_work(has_records)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
         if func == DEPTH_LESS and depth_write:
@@ -489,20 +510,21 @@ class _DrawState:
             bounds = self._buffer("bounds", (rows, BAND_ROWS * n_segments), np.uint64)
             if first and last:
                 return self.run(parallel.raster_stage_less, self.items, self.band_start,
-                                *self.records, self.rec_mask, depth.view(np.int32), self.ids, self.width,
-                                self.height, vis, bounds)
+                                *self.records, self.rec_mask, depth.view(np.int32), self.ids,
+                                self.width, self.height, vis, bounds, items=items)
             if first:
                 self.run(parallel.pack_stage, depth.view(np.int32), self.width, self.height,
                          vis, bounds)
             passed = self.run(parallel.raster_stage_words, self.items, self.band_start,
-                              *self.records, self.rec_mask, self.width, self.height, vis, bounds)
+                              *self.records, self.rec_mask, self.width, self.height, vis, bounds,
+                              items=items)
             if last:
                 self.run(parallel.unpack_stage, vis, depth.view(np.int32), self.ids,
-                         self.width, self.height)
+                         self.width, self.height, self.touched)
             return passed
         return self.run(parallel.raster_stage, self.items, self.band_start, *self.records,
                         depth, self.ids, self.width, self.height, func, bool(depth_write),
-                        first)
+                        before, items=items)
 
     def fragment_state(self, material, blend, alpha_ref, depth_write):
         """What the general fragment path needs: the texture's packed arrays and codes, the
@@ -536,40 +558,40 @@ class _DrawState:
         """Colour the visible pixels with this draw's kernel variant (one worker kernel each)."""
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         faces, clip, color = self.mesh.faces, self.clip, self.pipe.color.reshape(-1)
-        ids, width, height = self.ids, self.width, self.height
+        width, height = self.width, self.height
+        ids, touched = self.ids, self.touched
         variant = self.variant
+        run = functools.partial(self.run, items=self.band_work(touched))
         if variant == CONSTANT:
-            self.run(parallel.shade_stage_constant, ids, width, height, self.rgba, color)
+            run(parallel.shade_stage_constant, ids, touched, width, height, self.rgba, color)
         elif variant == UNLIT_COLORS:
-            self.run(parallel.shade_stage_unlit_colors, ids, width, height, faces, clip,
-                     self.colors, color)
+            run(parallel.shade_stage_unlit_colors, ids, touched, width, height, faces, clip,
+                self.colors, color)
         elif variant in (LAMBERT, BLINN):
             # Lambert: both None; Blinn-Phong: the pixel rays, or the eye-space vertices
             ray = self.view_ray if variant == BLINN else None
             eye = self.eye if variant == BLINN and ray is None else None
-            self.run(parallel.shade_stage_directional, ids, width, height, faces, clip, normals,
-                     ray, eye, self.dir_lights, self.rgba, self.material[10],
-                     self.whole_shininess, color)
+            run(parallel.shade_stage_directional, ids, touched, width, height, faces, clip,
+                normals, ray, eye, self.dir_lights, self.rgba, self.material[10],
+                self.whole_shininess, color)
         elif variant == PHONG_RUNS:
-            self.run(parallel.shade_stage_phong_runs, ids, width, height, faces, clip, self.eye,
-                     normals, self.material, self.lights, self.light_model, color)
+            run(parallel.shade_stage_phong_runs, ids, touched, width, height, faces, clip,
+                self.eye, normals, self.material, self.lights, self.light_model, color)
         elif variant == LAMBERT_TEXTURED:
-            self.run(
-                parallel.shade_stage_lambert_textured, ids, width, height, faces, clip, normals,
-                self.dir_lights, self.rgba, color, self.uvs, self.lambert_rest, self.texels,
-                self.table, self.tex)
+            run(parallel.shade_stage_lambert_textured, ids, touched, width, height, faces, clip,
+                normals, self.dir_lights, self.rgba, color, self.uvs, self.lambert_rest,
+                self.texels, self.table, self.tex)
         elif self.general:
-            self.run(
-                parallel.shade_general_stage, ids, width, height, variant, faces, clip,
+            run(parallel.shade_general_stage, ids, touched, width, height, variant, faces, clip,
                 self.eye, normals, self.colors, self.mesh.colors is not None, self.vertex_rgba,
                 self.vertex_rest, self.uvs, self.material, self.lights, self.light_model,
                 self.texels, self.table, self.tex, color)
         else:
             worker = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
                       PHONG: parallel.shade_stage_phong}[variant]
-            self.run(worker, ids, width, height, faces, clip, self.eye, normals, self.colors,
-                     self.mesh.colors is not None, self.vertex_rgba, self.material,
-                     self.lights, self.light_model, color)
+            run(worker, ids, touched, width, height, faces, clip, self.eye, normals, self.colors,
+                self.mesh.colors is not None, self.vertex_rgba, self.material, self.lights,
+                self.light_model, color)
 
     def constant_term(self):
         """The Lambert kernels' constant rgba: emission + ambient colour · scene ambient, and

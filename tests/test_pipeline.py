@@ -550,7 +550,7 @@ def test_blinn_variant_matches_the_general_phong_kernel(shininess, monkeypatch):
     from rasterjit.kernels import parallel
     calls = []
     spy_on_worker(monkeypatch, parallel, "shade_stage_directional",
-                  lambda args: calls.append(args[6] is not None))
+                  lambda args: calls.append(args[7] is not None))
     images = []
     for mesh in (sphere, colored):
         pipe.clear()
@@ -590,8 +590,8 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
     calls = []
     spy_on_worker(monkeypatch, parallel, "shade_stage_directional", calls.append)
     pipe.draw(mesh, material=material, shading="phong")
-    assert len(calls) == 1 and (calls[0][6] is not None) == specular
-    ids, _, _, faces, clip, normals, ray, eye, dir_lights, rgba, _, whole, _ = calls[0]
+    assert len(calls) == 1 and (calls[0][7] is not None) == specular
+    ids, _, _, _, faces, clip, normals, ray, eye, dir_lights, rgba, _, whole, _ = calls[0]
     assert eye is None                           # a perspective: the view vector from rays
     assert whole == (24 if shininess == 24.0 else -1)        # the power by squaring, or pow
     ids = ids.reshape(height, width)
@@ -656,7 +656,7 @@ def test_blinn_variant_view_vector_from_rays_or_positions_matches_the_general_ke
             pipe.draw(mesh, material=material, shading="phong")
             assert len(calls) == (1 if mesh is sphere else 0)
             if calls:
-                ray, eye = calls[0][6], calls[0][7]
+                ray, eye = calls[0][7], calls[0][8]
                 assert (ray is not None) == rays and (eye is not None) == (not rays)
             images.append(pipe.color.copy())
         lit = images[1][..., 0] > 0.05
@@ -691,3 +691,61 @@ def test_lambert_and_constant_variants_match_the_general_shading_kernels():
                       colors=np.tile([0.25, 0.5, 0.75], (sphere.n_vertices, 1)))
     pipe.draw(colored, shading="unlit")
     assert np.abs(constant - pipe.color).max() < 1e-6
+
+
+def _two_spheres():
+    """A large sphere over most of a 64x160 frame (five bands of rows) and, in front of it,
+    a small one inside the top band; both with uvs and vertex colours."""
+    big = rj.shapes.sphere(radius=2.2, segments=40, rings=24)
+    small = rj.shapes.sphere(radius=0.15, segments=10, rings=5, center=(0.1, 2.0, 2.0))
+    rng = np.random.default_rng(3)
+    return [rj.Mesh(m.vertices, m.faces, normals=m.normals, uvs=m.uvs,
+                    colors=rng.uniform(0.2, 1.0, (m.n_vertices, 4)).astype(np.float32))
+            for m in (big, small)]
+
+
+def _concatenated(a, b):
+    colors = None if a.colors is None else np.r_[a.colors, b.colors]
+    return rj.Mesh(np.r_[a.vertices, b.vertices], np.r_[a.faces, b.faces + a.n_vertices],
+                   normals=np.r_[a.normals, b.normals], uvs=np.r_[a.uvs, b.uvs], colors=colors)
+
+
+@pytest.mark.parametrize("case", [
+    "unlit", "unlit colors", "flat", "gouraud", "phong", "phong point light", "phong specular",
+    "phong textured", "gouraud textured", "lequal", "batches"])
+def test_a_draw_into_some_bands_equals_one_draw_of_both_meshes(case, monkeypatch):
+    # The second draw has records in the top band only: the raster and shading stages skip
+    # the other bands, whose ids still hold the first draw's (larger) face ids. Drawing both
+    # meshes one after the other must give what one draw of both does, bit for bit.
+    from rasterjit import pipeline
+    big, small = _two_spheres()
+    if case != "unlit colors":
+        big, small = (rj.Mesh(m.vertices, m.faces, normals=m.normals, uvs=m.uvs)
+                      for m in (big, small))
+    shading = case.split()[0] if case not in ("lequal", "batches") else "phong"
+    material = rj.Material(diffuse=(0.8, 0.6, 0.4, 1.0), specular=0.5 if "specular" in case
+                           else 0.0, shininess=16)
+    if "textured" in case:
+        texels = np.random.default_rng(4).uniform(0, 1, (16, 16, 3)).astype(np.float32)
+        material = rj.Material(diffuse=(0.9, 0.9, 0.9, 1.0),
+                               texture=rj.Texture(texels, filter="bilinear"))
+    if case == "batches":
+        monkeypatch.setattr(pipeline, "_ONE_BATCH_MAX", 0)
+        monkeypatch.setattr(pipeline, "_BATCH_FACES", 500)
+    images = []
+    for draws in ([big, small], [_concatenated(big, small)]):
+        pipe = rj.Pipeline(64, 160)
+        pipe.projection = rj.ortho(-1, 1, -2.5, 2.5, -5, 5)
+        pipe.lights = [rj.AmbientLight((0.2, 0.2, 0.2)), rj.DirectionalLight((-1, -0.5, -1))]
+        if case == "phong point light":
+            pipe.lights = pipe.lights + [rj.PointLight((0.5, 2.5, 3.0), (0.6, 0.6, 0.6))]
+        if case == "lequal":
+            pipe.depth_func = "lequal"
+        passed = sum(pipe.draw(mesh, material=material, shading=shading) for mesh in draws)
+        images.append((pipe.color.copy(), pipe.depth.copy(), passed))
+    (color, depth, passed), (color1, depth1, passed1) = images
+    top = depth[:32] < 1
+    assert top.mean() > 0.3 and (depth[32:] < 1).mean() > 0.5       # both meshes drawn
+    assert not np.array_equal(color[:32], color[32:64])               # and not one colour
+    assert np.array_equal(depth, depth1) and np.array_equal(color, color1)
+    assert passed == passed1

@@ -165,11 +165,12 @@ def bin_stage(t, n_workers, rec_face, rec_box, n_faces, slots, offsets, items):
 @kernel
 def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                       rec_mask, depth_bits, ids, width, height, vis, bounds):
-    """Depth test "less" with depth writes, a draw in one batch: each band of worker t is
-    copied into its visibility words ``vis[t]`` (segment bounds ``bounds[t]``), rasterized
-    there and copied back into ``depth_bits`` (the float32 depth buffer viewed as int32)
-    and ``ids`` (a band without records just gets ids -1). Returns the fragments that
-    passed the depth test."""
+    """Depth test "less" with depth writes, a draw in one batch: each band of worker t that
+    has records is copied into its visibility words ``vis[t]`` (segment bounds
+    ``bounds[t]``), rasterized there and copied back into ``depth_bits`` (the float32 depth
+    buffer viewed as int32) and ``ids``; a band without records is left alone (its ids are
+    not this draw's: the shading skips it, ``touched``). Returns the fragments that passed
+    the depth test."""
     n_bands = band_start.shape[0] - 1
     n_segments = bounds.shape[1] // BAND_ROWS
     vis = vis[t]
@@ -178,11 +179,10 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
     for band in range(t, n_bands, n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        if band_start[band] == band_start[band + 1]:
+            continue
         p0 = row_min * width
         n = (row_max - row_min + 1) * width
-        if band_start[band] == band_start[band + 1]:
-            ids[p0:p0 + n] = -1
-            continue
         pack_words(depth_bits, p0, n, vis, bounds)
         passed += raster_band_less(row_min, row_max, items, band_start[band],
                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
@@ -226,9 +226,12 @@ def raster_stage_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy
 
 
 @kernel
-def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height):
-    """After the last batch: every band's words back into ``depth_bits`` and ``ids``."""
+def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height, touched):
+    """After the last batch: the words of every band a batch had records in (``touched``)
+    back into ``depth_bits`` and ``ids``."""
     for band in range(t, vis.shape[0], n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         unpack_words(vis[band], row_min * width, (row_max - row_min + 1) * width, depth_bits,
@@ -238,16 +241,19 @@ def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height):
 
 @kernel
 def raster_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
-                 depth, ids, width, height, depth_func, depth_write, first):
-    """Any other depth state (in the ``first`` batch of a draw each band first clears its
-    rows of ``ids`` to -1); returns the fragments that passed the depth test."""
+                 depth, ids, width, height, depth_func, depth_write, touched):
+    """Any other depth state: a band with records that no earlier batch of the draw had
+    records in (``touched[band]`` 0) first clears its rows of ``ids`` to -1. Returns the
+    fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     passed = 0
     edges = np.empty(9, np.int64)
     for band in range(t, n_bands, n_workers):
+        if band_start[band] == band_start[band + 1]:
+            continue
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        if first:
+        if touched[band] == 0:
             for p in range(row_min * width, (row_max + 1) * width):
                 ids[p] = -1
         passed += raster_band_generic(row_min, row_max, items, band_start[band],
@@ -259,10 +265,15 @@ def raster_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_
 
 # One shading worker per kernel variant, so a draw compiles (cold cache) only the variant
 # it runs: one driver holding them all compiled every variant, 21 s of a 35 s cold frame.
+# Each shades only the bands the draw had records in (``touched``, per band): the others
+# hold no pixel of the draw, and their ids are not written (a small object in a large
+# frame costs its bands, not the frame).
 @kernel
-def shade_stage_constant(t, n_workers, ids, width, height, rgba_const, color):
+def shade_stage_constant(t, n_workers, ids, touched, width, height, rgba_const, color):
     """Unlit without vertex colours: ``shade_rows_constant`` band by band."""
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_constant(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                             rgba_const, color)
@@ -270,11 +281,14 @@ def shade_stage_constant(t, n_workers, ids, width, height, rgba_const, color):
 
 
 @kernel
-def shade_stage_unlit_colors(t, n_workers, ids, width, height, faces, clip, colors, color):
+def shade_stage_unlit_colors(t, n_workers, ids, touched, width, height, faces, clip, colors,
+                             color):
     """Unlit with vertex colours: ``shade_rows_unlit_colors`` band by band."""
     adj = np.empty((3, 3))
     coef = np.empty((5, 3))
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_unlit_colors(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                                 height, faces, clip, colors, color, adj, coef)
@@ -282,8 +296,8 @@ def shade_stage_unlit_colors(t, n_workers, ids, width, height, faces, clip, colo
 
 
 @kernel
-def shade_stage_directional(t, n_workers, ids, width, height, faces, clip, normals, ray, eye,
-                            dir_lights, rgba_const, shininess, whole, color):
+def shade_stage_directional(t, n_workers, ids, touched, width, height, faces, clip, normals,
+                            ray, eye, dir_lights, rgba_const, shininess, whole, color):
     """Phong with only directional lights (Lambert, and Blinn-Phong when ``ray`` or ``eye``
     is not None): ``shade_rows_directional`` band by band."""
     runs = np.empty((2, 2, width), np.int64)
@@ -293,6 +307,8 @@ def shade_stage_directional(t, n_workers, ids, width, height, faces, clip, norma
     columns = np.empty(width, np.int64)
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_directional(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                                height, faces, clip, normals, ray, eye, dir_lights, rgba_const,
@@ -302,13 +318,15 @@ def shade_stage_directional(t, n_workers, ids, width, height, faces, clip, norma
 
 
 @kernel
-def shade_stage_phong_runs(t, n_workers, ids, width, height, faces, clip, eye, normals,
+def shade_stage_phong_runs(t, n_workers, ids, touched, width, height, faces, clip, eye, normals,
                            material, lights, ambient, color):
     """Phong without vertex colours: ``shade_rows_phong_runs`` band by band."""
     base = np.empty(4)
     rgba = np.empty(4)
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_phong_runs(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                               height, faces, clip, eye, normals, material, lights, ambient,
@@ -317,13 +335,15 @@ def shade_stage_phong_runs(t, n_workers, ids, width, height, faces, clip, eye, n
 
 
 @kernel
-def shade_stage_flat(t, n_workers, ids, width, height, faces, clip, eye, normals, colors,
+def shade_stage_flat(t, n_workers, ids, touched, width, height, faces, clip, eye, normals, colors,
                      has_colors, vertex_rgba, material, lights, ambient, color):
     """Flat shading with the general lighting: ``shade_rows_flat`` band by band."""
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_flat(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                         height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
@@ -332,13 +352,15 @@ def shade_stage_flat(t, n_workers, ids, width, height, faces, clip, eye, normals
 
 
 @kernel
-def shade_stage_gouraud(t, n_workers, ids, width, height, faces, clip, eye, normals, colors,
-                        has_colors, vertex_rgba, material, lights, ambient, color):
+def shade_stage_gouraud(t, n_workers, ids, touched, width, height, faces, clip, eye, normals,
+                        colors, has_colors, vertex_rgba, material, lights, ambient, color):
     """Gouraud shading with the general lighting: ``shade_rows_gouraud`` band by band."""
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_gouraud(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                            height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
@@ -347,13 +369,15 @@ def shade_stage_gouraud(t, n_workers, ids, width, height, faces, clip, eye, norm
 
 
 @kernel
-def shade_stage_phong(t, n_workers, ids, width, height, faces, clip, eye, normals, colors,
+def shade_stage_phong(t, n_workers, ids, touched, width, height, faces, clip, eye, normals, colors,
                       has_colors, vertex_rgba, material, lights, ambient, color):
     """Phong shading with the general lighting: ``shade_rows_phong`` band by band."""
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_phong(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                          height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
@@ -369,7 +393,7 @@ from .texture import SPAN
 
 
 @kernel
-def shade_stage_lambert_textured(t, n_workers, ids, width, height, faces, clip, normals,
+def shade_stage_lambert_textured(t, n_workers, ids, touched, width, height, faces, clip, normals,
                                  dir_lights, rgba_const, color, uvs, rest, texels, table, tex):
     """Lambert with a "modulate" texture (deferred): ``shade_rows_lambert_textured`` band
     by band; ``rest`` (4,) the lit colour without the diffuse part."""
@@ -380,6 +404,8 @@ def shade_stage_lambert_textured(t, n_workers, ids, width, height, faces, clip, 
     lit = np.empty((3, width + LANES), color.dtype)
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_lambert_textured(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids,
                                     width, height, faces, clip, normals, dir_lights,
@@ -389,7 +415,7 @@ def shade_stage_lambert_textured(t, n_workers, ids, width, height, faces, clip, 
 
 
 @kernel
-def shade_general_stage(t, n_workers, ids, width, height, mode, faces, clip, eye, normals,
+def shade_general_stage(t, n_workers, ids, touched, width, height, mode, faces, clip, eye, normals,
                         colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                         ambient, texels, table, tex, color):
     """Deferred shading of the other textured draws: ``shade_rows_general`` for the shading
@@ -405,6 +431,8 @@ def shade_general_stage(t, n_workers, ids, width, height, mode, faces, clip, eye
     trgba = np.empty((4, SPAN))
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
+        if touched[band] == 0:
+            continue
         row_min = band * BAND_ROWS
         shade_rows_general(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
                            height, mode, faces, clip, eye, normals, colors, has_colors,
