@@ -190,7 +190,7 @@ def test_phong_lights(benchmark, n_lights):
 
 
 def small_objects():
-    """100 spheres of 200 triangles (radius 0.1, about 50 px across) on a 10x10 grid in the
+    """100 spheres of 200 triangles (radius 0.1, about 100 px across) on a 10x10 grid in the
     sphere scene's frame: their model matrices, and the same triangles as one mesh."""
     ball = rj.shapes.sphere_with_triangles(200, radius=0.1)
     models = [rj.translate(x, y, 0.0) for x in np.linspace(-1.8, 1.8, 10)

@@ -41,7 +41,8 @@ def draw_segments_worker(t, n_workers, image, segments, colors, n_bands):
 # ``n_chunks`` equal chunks of their array.
 from .bin import BAND_ROWS, fill_bins
 from .clip import MAX_POLY
-from .raster import pack_words, raster_band_generic, raster_band_less, unpack_words
+from .raster import (band_columns, pack_columns, pack_words, raster_band_generic,
+                     raster_band_less, unpack_columns, unpack_words)
 from .setup import LANE_FLOAT_ROWS, LANE_ROWS, SETUP_LANES, setup_clipped, setup_faces
 from .shade import (ATTR_ROWS, LANES, N_PLANES, shade_rows_constant, shade_rows_directional,
                     shade_rows_flat, shade_rows_gouraud, shade_rows_phong, shade_rows_phong_runs,
@@ -167,10 +168,11 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
                       rec_mask, depth_bits, ids, width, height, vis, bounds):
     """Depth test "less" with depth writes, a draw in one batch: each band of worker t that
     has records is copied into its visibility words ``vis[t]`` (segment bounds
-    ``bounds[t]``), rasterized there and copied back into ``depth_bits`` (the float32 depth
-    buffer viewed as int32) and ``ids``; a band without records is left alone (its ids are
-    not this draw's: the shading skips it, ``touched``). Returns the fragments that passed
-    the depth test."""
+    ``bounds[t]``) over the columns its records can touch, rasterized there and copied back
+    into ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids`` (-1 in the
+    band's other columns); a band without records is left alone (its ids are not this
+    draw's: the shading skips it, ``touched``). Returns the fragments that passed the depth
+    test."""
     n_bands = band_start.shape[0] - 1
     n_segments = bounds.shape[1] // BAND_ROWS
     vis = vis[t]
@@ -181,13 +183,12 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         if band_start[band] == band_start[band + 1]:
             continue
-        p0 = row_min * width
-        n = (row_max - row_min + 1) * width
-        pack_words(depth_bits, p0, n, vis, bounds)
+        c0, c1 = band_columns(items, band_start[band], band_start[band + 1], rec_box)
+        pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds)
         passed += raster_band_less(row_min, row_max, items, band_start[band],
                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
                                    rec_box, rec_mask, vis, width, bounds, n_segments)
-        unpack_words(vis, p0, n, depth_bits, ids)
+        unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids)
     return passed
 
 

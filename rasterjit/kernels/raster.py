@@ -38,6 +38,8 @@ in submission order (a later face has a larger id; a tie with an earlier draw ke
 No branch and no select on the store, so the loops compile to SIMD code; the tiny path
 tests its rows in fixed groups of 4 lanes (the buffer has ``VIS_PAD`` spare words).
 Afterwards the words go back to the depth buffer (where this draw won) and the id buffer.
+A draw in one batch packs and unpacks only the columns its band's records can touch
+(``band_columns``): a small object in a wide frame costs its own columns, not the rows'.
 The values are those of the generic kernel bit for bit: the same depth arithmetic, the
 same comparison.
 
@@ -476,6 +478,40 @@ def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
             passed += wide_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
                                  zy, idp1, vis, width, row_min, bounds, n_segments)
     return passed
+
+
+@kernel
+def band_columns(items, i0, i1, rec_box):
+    """The columns the records ``items[i0:i1]`` can touch: (smallest c0, largest c1)."""
+    lo = np.int64(1) << 40
+    hi = np.int64(-1)
+    for i in range(i0, i1):
+        k = np.uint64(items[i])
+        lo = min(lo, np.int64(rec_box[k, 0]))
+        hi = max(hi, np.int64(rec_box[k, 1]))
+    return lo, hi
+
+
+@kernel
+def pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds):
+    """``pack_words`` for columns ``c0..c1`` of rows ``row_min..row_max`` only (the words of
+    the other columns are left as they are: no record of the band reaches them)."""
+    for r in range(row_min, row_max + 1):
+        pack_words(depth_bits, r * width + c0, c1 - c0 + 1, vis[(r - row_min) * width + c0:],
+                   bounds[:0])
+    for s in range(bounds.shape[0]):
+        bounds[s] = NO_WORD
+
+
+@kernel
+def unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids):
+    """``unpack_words`` for columns ``c0..c1`` of rows ``row_min..row_max``; the ids of the
+    rows' other columns become -1 (this draw drew nothing there)."""
+    for r in range(row_min, row_max + 1):
+        p0 = r * width
+        ids[p0:p0 + c0] = -1
+        unpack_words(vis[(r - row_min) * width + c0:], p0 + c0, c1 - c0 + 1, depth_bits, ids)
+        ids[p0 + c1 + 1:p0 + width] = -1
 
 
 @kernel
