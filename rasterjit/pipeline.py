@@ -477,10 +477,9 @@ class _DrawState:
         self.run(parallel.bin_stage, self.rec_face, self.rec_box, self.n_faces, self.slots,
                  offsets, self.items, items=(int(self.slots.sum()), _MIN_SLOTS))
 
-    def band_work(self, touched):
-        """``run``'s ``items`` for a stage over the bands flagged in ``touched``: their pixels
-        plus ``_ITEM_PIXELS`` per record in this batch's band lists."""
-        pixels = int(np.count_nonzero(touched)) * BAND_ROWS * self.width
+    def band_work(self, pixels):
+        """``run``'s ``items`` for a stage over ``pixels`` pixels of bands: plus
+        ``_ITEM_PIXELS`` per record in this batch's band lists."""
         return pixels + _ITEM_PIXELS * self.items.shape[0], _MIN_BAND_WORK
 
     def raster_stage(self, depth_write, first, last):
@@ -489,16 +488,25 @@ class _DrawState:
         per worker and band when the draw is one batch, else on words for the whole frame,
         packed before the first batch and unpacked after the last.
 
-        Only the bands with records are rasterized, and ``touched`` flags the bands any
-        batch had records in: the ids of those bands are this draw's (-1 where it drew
-        nothing), the others are not written and the shading skips them."""
+        Only the bands with records are rasterized; ``touched`` flags the bands any batch
+        had records in, and ``spans`` (bands, 2) receives, after the last batch, the columns
+        (c0, c1) of each band whose ids are this draw's (-1 where it drew nothing; c0 > c1:
+        none). The other ids are not written, and the shading looks at the spans only."""
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
         has_records = (np.diff(self.band_start) > 0).view(np.uint8)
         if first:
             self.touched = np.zeros(has_records.shape[0], np.uint8)
+            self.spans = np.empty((has_records.shape[0], 2), np.int64)
         before = self.touched
         self.touched = before | has_records
-        items = self.band_work(has_records)
+        if last:                                # whole rows, unless the words say better
+            self.spans[:, 0] = np.where(self.touched, 0, 1)
+            self.spans[:, 1] = np.where(self.touched, self.width - 1, 0)
+        columns = self.width
+        if self.items.shape[0] * _ITEM_PIXELS < _MIN_BAND_WORK:   # few records: how wide
+            boxes = self.rec_box[self.items]                       # they reach is cheap
+            columns = int(boxes[:, 1].max() - boxes[:, 0].min() + 1) if len(boxes) else 0
+        items = self.band_work(int(has_records.sum()) * BAND_ROWS * columns)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
         if func == DEPTH_LESS and depth_write:
@@ -511,7 +519,7 @@ class _DrawState:
             if first and last:
                 return self.run(parallel.raster_stage_less, self.items, self.band_start,
                                 *self.records, self.rec_mask, depth.view(np.int32), self.ids,
-                                self.width, self.height, vis, bounds, items=items)
+                                self.width, self.height, vis, bounds, self.spans, items=items)
             if first:
                 self.run(parallel.pack_stage, depth.view(np.int32), self.width, self.height,
                          vis, bounds)
@@ -559,37 +567,38 @@ class _DrawState:
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         faces, clip, color = self.mesh.faces, self.clip, self.pipe.color.reshape(-1)
         width, height = self.width, self.height
-        ids, touched = self.ids, self.touched
+        ids, spans = self.ids, self.spans
         variant = self.variant
-        run = functools.partial(self.run, items=self.band_work(touched))
+        pixels = int(np.maximum(spans[:, 1] - spans[:, 0] + 1, 0).sum()) * BAND_ROWS
+        run = functools.partial(self.run, items=self.band_work(pixels))
         if variant == CONSTANT:
-            run(parallel.shade_stage_constant, ids, touched, width, height, self.rgba, color)
+            run(parallel.shade_stage_constant, ids, spans, width, height, self.rgba, color)
         elif variant == UNLIT_COLORS:
-            run(parallel.shade_stage_unlit_colors, ids, touched, width, height, faces, clip,
+            run(parallel.shade_stage_unlit_colors, ids, spans, width, height, faces, clip,
                 self.colors, color)
         elif variant in (LAMBERT, BLINN):
             # Lambert: both None; Blinn-Phong: the pixel rays, or the eye-space vertices
             ray = self.view_ray if variant == BLINN else None
             eye = self.eye if variant == BLINN and ray is None else None
-            run(parallel.shade_stage_directional, ids, touched, width, height, faces, clip,
+            run(parallel.shade_stage_directional, ids, spans, width, height, faces, clip,
                 normals, ray, eye, self.dir_lights, self.rgba, self.material[10],
                 self.whole_shininess, color)
         elif variant == PHONG_RUNS:
-            run(parallel.shade_stage_phong_runs, ids, touched, width, height, faces, clip,
+            run(parallel.shade_stage_phong_runs, ids, spans, width, height, faces, clip,
                 self.eye, normals, self.material, self.lights, self.light_model, color)
         elif variant == LAMBERT_TEXTURED:
-            run(parallel.shade_stage_lambert_textured, ids, touched, width, height, faces, clip,
+            run(parallel.shade_stage_lambert_textured, ids, spans, width, height, faces, clip,
                 normals, self.dir_lights, self.rgba, color, self.uvs, self.lambert_rest,
                 self.texels, self.table, self.tex)
         elif self.general:
-            run(parallel.shade_general_stage, ids, touched, width, height, variant, faces, clip,
+            run(parallel.shade_general_stage, ids, spans, width, height, variant, faces, clip,
                 self.eye, normals, self.colors, self.mesh.colors is not None, self.vertex_rgba,
                 self.vertex_rest, self.uvs, self.material, self.lights, self.light_model,
                 self.texels, self.table, self.tex, color)
         else:
             worker = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
                       PHONG: parallel.shade_stage_phong}[variant]
-            run(worker, ids, touched, width, height, faces, clip, self.eye, normals, self.colors,
+            run(worker, ids, spans, width, height, faces, clip, self.eye, normals, self.colors,
                 self.mesh.colors is not None, self.vertex_rgba, self.material, self.lights,
                 self.light_model, color)
 

@@ -591,10 +591,18 @@ def test_directional_kernel_matches_a_per_pixel_numpy_evaluation(specular, shini
     spy_on_worker(monkeypatch, parallel, "shade_stage_directional", calls.append)
     pipe.draw(mesh, material=material, shading="phong")
     assert len(calls) == 1 and (calls[0][7] is not None) == specular
-    ids, _, _, _, faces, clip, normals, ray, eye, dir_lights, rgba, _, whole, _ = calls[0]
+    ids, spans, _, _, faces, clip, normals, ray, eye, dir_lights, rgba, _, whole, _ = calls[0]
     assert eye is None                           # a perspective: the view vector from rays
     assert whole == (24 if shininess == 24.0 else -1)        # the power by squaring, or pow
+    # the draw's ids are those in the columns spans[band] of each band of rows (the shading
+    # looks at no others, and they are not written)
+    from rasterjit.kernels.bin import BAND_ROWS
     ids = ids.reshape(height, width)
+    in_span = np.zeros_like(ids, bool)
+    for band, (c0, c1) in enumerate(spans):
+        in_span[band * BAND_ROWS:(band + 1) * BAND_ROWS, c0:c1 + 1] = True
+    assert in_span.any() and not in_span.all()
+    ids = np.where(in_span, ids, -1)
     # both kinds of run, and faces that carry over from one row to the next
     starts = np.diff(ids, axis=1, prepend=-2) != 0
     lengths = np.diff(np.r_[np.flatnonzero(starts.ravel()), ids.size])

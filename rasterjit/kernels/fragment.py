@@ -113,22 +113,22 @@ def general_fragment(mode, f, c, r, width, height, faces, eye, normals, colors, 
 
 
 @fragment_kernel
-def shade_rows_general(row_min, row_max, ids, width, height, mode, faces, clip, eye, normals,
-                       colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                       ambient, texels, table, tex, color, adj, planes, lit, base, rgba, black,
-                       taps, tap_w, trgba, starts):
-    """Deferred general shading: colour every pixel of rows ``row_min..row_max`` whose id is
-    a face (>= 0) into the flat float32 ``color``, with per-face set-up once per run of
-    pixels of one face and the texture sampled a span of the run at a time. ``adj``,
-    ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,), ``black`` (like
-    ``material``), ``taps``, ``tap_w``, ``trgba`` (4, SPAN) and ``starts`` (width + 1,)
-    int64 (``row_runs``) are scratch."""
+def shade_rows_general(row_min, row_max, col_min, col_max, ids, width, height, mode, faces,
+                       clip, eye, normals, colors, has_colors, vertex_rgba, vertex_rest, uvs,
+                       material, lights, ambient, texels, table, tex, color, adj, planes, lit,
+                       base, rgba, black, taps, tap_w, trgba, starts):
+    """Deferred general shading: colour every pixel of rows ``row_min..row_max``, columns
+    ``col_min..col_max``, whose id is a face (>= 0) into the flat float32 ``color``, with
+    per-face set-up once per run of pixels of one face and the texture sampled a span of the
+    run at a time. ``adj``, ``planes`` (3, 3), ``lit`` (2, 4), ``base``, ``rgba`` (4,),
+    ``black`` (like ``material``), ``taps``, ``tap_w``, ``trgba`` (4, SPAN) and ``starts``
+    (width + 1,) int64 (``row_runs``) are scratch."""
     sx = 2.0 / width
     textured = tex[0] != 0
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
-        for j in range(row_runs(row_ids, starts)):
+        for j in range(row_runs(row_ids, col_min, col_max, starts)):
             c, end = starts[j], starts[j + 1]
             f = row_ids[c]
             if f >= 0:

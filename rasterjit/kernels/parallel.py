@@ -165,14 +165,14 @@ def bin_stage(t, n_workers, rec_face, rec_box, n_faces, slots, offsets, items):
 
 @kernel
 def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
-                      rec_mask, depth_bits, ids, width, height, vis, bounds):
+                      rec_mask, depth_bits, ids, width, height, vis, bounds, spans):
     """Depth test "less" with depth writes, a draw in one batch: each band of worker t that
     has records is copied into its visibility words ``vis[t]`` (segment bounds
     ``bounds[t]``) over the columns its records can touch, rasterized there and copied back
-    into ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids`` (-1 in the
-    band's other columns); a band without records is left alone (its ids are not this
-    draw's: the shading skips it, ``touched``). Returns the fragments that passed the depth
-    test."""
+    into ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids``; ``spans[band]``
+    receives those columns (c0, c1), or (1, 0) for a band without records, which is left
+    alone. The other ids are not this draw's: the shading skips them. Returns the fragments
+    that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     n_segments = bounds.shape[1] // BAND_ROWS
     vis = vis[t]
@@ -181,9 +181,13 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
     for band in range(t, n_bands, n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        spans[band, 0] = 1
+        spans[band, 1] = 0
         if band_start[band] == band_start[band + 1]:
             continue
         c0, c1 = band_columns(items, band_start[band], band_start[band + 1], rec_box)
+        spans[band, 0] = c0
+        spans[band, 1] = c1
         pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds)
         passed += raster_band_less(row_min, row_max, items, band_start[band],
                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
@@ -266,38 +270,41 @@ def raster_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_
 
 # One shading worker per kernel variant, so a draw compiles (cold cache) only the variant
 # it runs: one driver holding them all compiled every variant, 21 s of a 35 s cold frame.
-# Each shades only the bands the draw had records in (``touched``, per band): the others
-# hold no pixel of the draw, and their ids are not written (a small object in a large
-# frame costs its bands, not the frame).
+# Each shades only the columns ``spans[band]`` (c0, c1) of each band whose ids the draw
+# wrote (none where c0 > c1): the rest hold no pixel of the draw and their ids are not
+# written (a small object in a large frame costs its own pixels, not the frame's).
 @kernel
-def shade_stage_constant(t, n_workers, ids, touched, width, height, rgba_const, color):
+def shade_stage_constant(t, n_workers, ids, spans, width, height, rgba_const, color):
     """Unlit without vertex colours: ``shade_rows_constant`` band by band."""
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_constant(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
-                            rgba_const, color)
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_constant(row_min, row_max, c0, c1, ids, width, rgba_const, color)
     return 0
 
 
 @kernel
-def shade_stage_unlit_colors(t, n_workers, ids, touched, width, height, faces, clip, colors,
+def shade_stage_unlit_colors(t, n_workers, ids, spans, width, height, faces, clip, colors,
                              color):
     """Unlit with vertex colours: ``shade_rows_unlit_colors`` band by band."""
     adj = np.empty((3, 3))
     coef = np.empty((5, 3))
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_unlit_colors(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_unlit_colors(row_min, row_max, c0, c1, ids, width,
                                 height, faces, clip, colors, color, adj, coef)
     return 0
 
 
 @kernel
-def shade_stage_directional(t, n_workers, ids, touched, width, height, faces, clip, normals,
+def shade_stage_directional(t, n_workers, ids, spans, width, height, faces, clip, normals,
                             ray, eye, dir_lights, rgba_const, shininess, whole, color):
     """Phong with only directional lights (Lambert, and Blinn-Phong when ``ray`` or ``eye``
     is not None): ``shade_rows_directional`` band by band."""
@@ -308,10 +315,12 @@ def shade_stage_directional(t, n_workers, ids, touched, width, height, faces, cl
     columns = np.empty(width, np.int64)
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_directional(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_directional(row_min, row_max, c0, c1, ids, width,
                                height, faces, clip, normals, ray, eye, dir_lights, rgba_const,
                                shininess, whole, color, runs, planes, attr, lit, columns,
                                starts)
@@ -319,68 +328,76 @@ def shade_stage_directional(t, n_workers, ids, touched, width, height, faces, cl
 
 
 @kernel
-def shade_stage_phong_runs(t, n_workers, ids, touched, width, height, faces, clip, eye, normals,
+def shade_stage_phong_runs(t, n_workers, ids, spans, width, height, faces, clip, eye, normals,
                            material, lights, ambient, color):
     """Phong without vertex colours: ``shade_rows_phong_runs`` band by band."""
     base = np.empty(4)
     rgba = np.empty(4)
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_phong_runs(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_phong_runs(row_min, row_max, c0, c1, ids, width,
                               height, faces, clip, eye, normals, material, lights, ambient,
                               color, base, rgba, starts)
     return 0
 
 
 @kernel
-def shade_stage_flat(t, n_workers, ids, touched, width, height, faces, clip, eye, normals, colors,
+def shade_stage_flat(t, n_workers, ids, spans, width, height, faces, clip, eye, normals, colors,
                      has_colors, vertex_rgba, material, lights, ambient, color):
     """Flat shading with the general lighting: ``shade_rows_flat`` band by band."""
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_flat(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_flat(row_min, row_max, c0, c1, ids, width,
                         height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
                         material, lights, ambient, color, adj, base, rgba)
     return 0
 
 
 @kernel
-def shade_stage_gouraud(t, n_workers, ids, touched, width, height, faces, clip, eye, normals,
+def shade_stage_gouraud(t, n_workers, ids, spans, width, height, faces, clip, eye, normals,
                         colors, has_colors, vertex_rgba, material, lights, ambient, color):
     """Gouraud shading with the general lighting: ``shade_rows_gouraud`` band by band."""
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_gouraud(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_gouraud(row_min, row_max, c0, c1, ids, width,
                            height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
                            material, lights, ambient, color, adj, base, rgba)
     return 0
 
 
 @kernel
-def shade_stage_phong(t, n_workers, ids, touched, width, height, faces, clip, eye, normals, colors,
+def shade_stage_phong(t, n_workers, ids, spans, width, height, faces, clip, eye, normals, colors,
                       has_colors, vertex_rgba, material, lights, ambient, color):
     """Phong shading with the general lighting: ``shade_rows_phong`` band by band."""
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_phong(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_phong(row_min, row_max, c0, c1, ids, width,
                          height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
                          material, lights, ambient, color, adj, base, rgba)
     return 0
@@ -394,7 +411,7 @@ from .texture import SPAN
 
 
 @kernel
-def shade_stage_lambert_textured(t, n_workers, ids, touched, width, height, faces, clip, normals,
+def shade_stage_lambert_textured(t, n_workers, ids, spans, width, height, faces, clip, normals,
                                  dir_lights, rgba_const, color, uvs, rest, texels, table, tex):
     """Lambert with a "modulate" texture (deferred): ``shade_rows_lambert_textured`` band
     by band; ``rest`` (4,) the lit colour without the diffuse part."""
@@ -405,10 +422,12 @@ def shade_stage_lambert_textured(t, n_workers, ids, touched, width, height, face
     lit = np.empty((3, width + LANES), color.dtype)
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_lambert_textured(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_lambert_textured(row_min, row_max, c0, c1, ids,
                                     width, height, faces, clip, normals, dir_lights,
                                     rgba_const, color, uvs, rest, texels, table, tex,
                                     planes, taps, tap_w, trgba, lit, starts)
@@ -416,7 +435,7 @@ def shade_stage_lambert_textured(t, n_workers, ids, touched, width, height, face
 
 
 @kernel
-def shade_general_stage(t, n_workers, ids, touched, width, height, mode, faces, clip, eye, normals,
+def shade_general_stage(t, n_workers, ids, spans, width, height, mode, faces, clip, eye, normals,
                         colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                         ambient, texels, table, tex, color):
     """Deferred shading of the other textured draws: ``shade_rows_general`` for the shading
@@ -432,10 +451,12 @@ def shade_general_stage(t, n_workers, ids, touched, width, height, mode, faces, 
     trgba = np.empty((4, SPAN))
     starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
-        if touched[band] == 0:
+        c0, c1 = spans[band, 0], spans[band, 1]
+        if c0 > c1:
             continue
         row_min = band * BAND_ROWS
-        shade_rows_general(row_min, min(height - 1, row_min + BAND_ROWS - 1), ids, width,
+        row_max = min(height - 1, row_min + BAND_ROWS - 1)
+        shade_rows_general(row_min, row_max, c0, c1, ids, width,
                            height, mode, faces, clip, eye, normals, colors, has_colors,
                            vertex_rgba, vertex_rest, uvs, material, lights, ambient, texels,
                            table, tex, color, adj, planes, lit, base, rgba, black, taps, tap_w,

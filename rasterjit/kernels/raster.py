@@ -39,7 +39,8 @@ No branch and no select on the store, so the loops compile to SIMD code; the tin
 tests its rows in fixed groups of 4 lanes (the buffer has ``VIS_PAD`` spare words).
 Afterwards the words go back to the depth buffer (where this draw won) and the id buffer.
 A draw in one batch packs and unpacks only the columns its band's records can touch
-(``band_columns``): a small object in a wide frame costs its own columns, not the rows'.
+(``band_columns``; the shading then looks at those columns only): a small object in a wide
+frame costs its own columns, not the rows'.
 The values are those of the generic kernel bit for bit: the same depth arithmetic, the
 same comparison.
 
@@ -505,13 +506,11 @@ def pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds):
 
 @kernel
 def unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids):
-    """``unpack_words`` for columns ``c0..c1`` of rows ``row_min..row_max``; the ids of the
-    rows' other columns become -1 (this draw drew nothing there)."""
+    """``unpack_words`` for columns ``c0..c1`` of rows ``row_min..row_max`` (the ids of the
+    rows' other columns are left as they are: the shading does not look at them)."""
     for r in range(row_min, row_max + 1):
-        p0 = r * width
-        ids[p0:p0 + c0] = -1
-        unpack_words(vis[(r - row_min) * width + c0:], p0 + c0, c1 - c0 + 1, depth_bits, ids)
-        ids[p0 + c1 + 1:p0 + width] = -1
+        p0 = r * width + c0
+        unpack_words(vis[(r - row_min) * width + c0:], p0, c1 - c0 + 1, depth_bits, ids)
 
 
 @kernel

@@ -335,11 +335,13 @@ def phong_point(i0, i1, i2, w0, w1, w2, eye, normals, material, lights, ambient,
 
 
 @inline_kernel
-def shade_rows(row_min, row_max, ids, width, height, mode, faces, clip, eye, normals, colors,
-               has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba):
-    """Colour every pixel of rows ``row_min..row_max`` whose id is a face (>= 0) into the flat
-    (H·W·4) float32 ``color``. Per-face set-up (weights, flat colour) is done once per run of
-    pixels of the same face. ``adj`` (3, 3), ``base`` (4,), ``rgba`` (4,) are scratch.
+def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, faces, clip, eye,
+               normals, colors, has_colors, vertex_rgba, material, lights, ambient, color, adj,
+               base, rgba):
+    """Colour every pixel of rows ``row_min..row_max``, columns ``col_min..col_max``, whose
+    id is a face (>= 0) into the flat (H·W·4) float32 ``color``. Per-face set-up (weights,
+    flat colour) is done once per run of pixels of the same face. ``adj`` (3, 3), ``base``
+    (4,), ``rgba`` (4,) are scratch.
 
     Inlined into one top-level kernel per shading mode (below), where ``mode`` is a
     constant and the branches of the other modes fold away: a mode tested per pixel made
@@ -348,7 +350,7 @@ def shade_rows(row_min, row_max, ids, width, height, mode, faces, clip, eye, nor
     last = -1
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
-        for c in range(width):
+        for c in range(col_min, col_max + 1):
             p = r * width + c
             f = ids[p]
             if f < 0:
@@ -374,40 +376,48 @@ def shade_rows(row_min, row_max, ids, width, height, mode, faces, clip, eye, nor
 
 
 @fragment_kernel
-def shade_rows_flat(row_min, row_max, ids, width, height, faces, clip, eye, normals, colors,
-                    has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba):
+def shade_rows_flat(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
+                    eye, normals, colors, has_colors, vertex_rgba, material, lights,
+                    ambient, color, adj, base, rgba):
     """``shade_rows`` for flat shading."""
-    shade_rows(row_min, row_max, ids, width, height, FLAT, faces, clip, eye, normals, colors,
-               has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba)
+    shade_rows(row_min, row_max, col_min, col_max, ids, width, height, FLAT, faces, clip,
+               eye, normals, colors, has_colors, vertex_rgba, material, lights, ambient, color,
+               adj, base, rgba)
 
 
 @fragment_kernel
-def shade_rows_gouraud(row_min, row_max, ids, width, height, faces, clip, eye, normals, colors,
-                       has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba):
+def shade_rows_gouraud(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
+                       eye, normals, colors, has_colors, vertex_rgba, material, lights,
+                       ambient, color, adj, base, rgba):
     """``shade_rows`` for Gouraud shading."""
-    shade_rows(row_min, row_max, ids, width, height, GOURAUD, faces, clip, eye, normals, colors,
-               has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba)
+    shade_rows(row_min, row_max, col_min, col_max, ids, width, height, GOURAUD, faces, clip,
+               eye, normals, colors, has_colors, vertex_rgba, material, lights, ambient, color,
+               adj, base, rgba)
 
 
 @fragment_kernel
-def shade_rows_phong(row_min, row_max, ids, width, height, faces, clip, eye, normals, colors,
-                     has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba):
+def shade_rows_phong(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
+                     eye, normals, colors, has_colors, vertex_rgba, material, lights,
+                     ambient, color, adj, base, rgba):
     """``shade_rows`` for Phong shading."""
-    shade_rows(row_min, row_max, ids, width, height, PHONG, faces, clip, eye, normals, colors,
-               has_colors, vertex_rgba, material, lights, ambient, color, adj, base, rgba)
+    shade_rows(row_min, row_max, col_min, col_max, ids, width, height, PHONG, faces, clip,
+               eye, normals, colors, has_colors, vertex_rgba, material, lights, ambient, color,
+               adj, base, rgba)
 
 
 @fragment_kernel
-def shade_rows_constant(row_min, row_max, ids, width, rgba, color):
+def shade_rows_constant(row_min, row_max, col_min, col_max, ids, width, rgba, color):
     """Unlit without vertex colours: ``rgba`` (4,) float32 into every pixel of rows
-    ``row_min..row_max`` whose id is a face."""
-    n = (row_max - row_min + 1) * width
-    band_ids = ids[row_min * width:row_min * width + n]      # views indexed from 0: no
-    band_color = color[4 * row_min * width:4 * (row_min * width + n)]   # wraparound checks
-    for p in range(n):
-        if band_ids[p] >= 0:
-            for ch in range(4):
-                band_color[4 * p + ch] = rgba[ch]
+    ``row_min..row_max``, columns ``col_min..col_max``, whose id is a face."""
+    n = col_max - col_min + 1
+    for r in range(row_min, row_max + 1):
+        p0 = r * width + col_min
+        row_ids = ids[p0:p0 + n]                    # views indexed from 0: no
+        row_color = color[4 * p0:4 * (p0 + n)]      # wraparound checks
+        for p in range(n):
+            if row_ids[p] >= 0:
+                for ch in range(4):
+                    row_color[4 * p + ch] = rgba[ch]
 
 
 @inline_kernel
@@ -445,10 +455,11 @@ def face_planes3(adj, values, i0, i1, i2):
 
 
 @fragment_kernel
-def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, colors, color,
-                            adj, coef):
+def shade_rows_unlit_colors(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
+                            colors, color, adj, coef):
     """Unlit with vertex colours ((V, 3) or (V, 4)), interpolated perspective-correctly;
-    rows ``row_min..row_max``. ``adj`` (3, 3) and ``coef`` (5, 3) are scratch."""
+    rows ``row_min..row_max``, columns ``col_min..col_max``. ``adj`` (3, 3) and ``coef``
+    (5, 3) are scratch."""
     n = colors.shape[1]
     last = -1
     sx = 2.0 / width
@@ -456,7 +467,7 @@ def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, c
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
-        for c in range(width):
+        for c in range(col_min, col_max + 1):
             f = row_ids[c]
             if f < 0:
                 continue
@@ -475,22 +486,22 @@ def shade_rows_unlit_colors(row_min, row_max, ids, width, height, faces, clip, c
 
 
 @inline_kernel
-def row_runs(row_ids, starts):
-    """The runs of one row of the id buffer, pixels of one id (a face, or -1), the unit the
-    run-based shading kernels set up once: run j covers columns ``starts[j]`` to
-    ``starts[j + 1] - 1``; returns how many. One branch-free pass (every column stores its
-    index, a new id moves on): a scan that stopped at each run's end took 4 ms of the 10k
-    sphere's frame on one thread, mostly mispredicted loop exits, this 1 ms."""
-    width = row_ids.shape[0]
-    prev = row_ids[0]
-    starts[0] = 0
+def row_runs(row_ids, col_min, col_max, starts):
+    """The runs of columns ``col_min..col_max`` of one row of the id buffer, pixels of one id
+    (a face, or -1), the unit the run-based shading kernels set up once: run j covers
+    columns ``starts[j]`` to ``starts[j + 1] - 1``; returns how many. One branch-free pass
+    (every column stores its index, a new id moves on): a scan that stopped at each run's
+    end took 4 ms of the 10k sphere's frame on one thread, mostly mispredicted loop exits,
+    this 1 ms."""
+    prev = row_ids[col_min]
+    starts[0] = col_min
     n = 1
-    for c in range(1, width):
+    for c in range(col_min + 1, col_max + 1):
         f = row_ids[c]
         starts[n] = c
         n += f != prev
         prev = f
-    starts[n] = width
+    starts[n] = col_max + 1
     return n
 
 
@@ -809,16 +820,16 @@ def gathered_specular(attr, n, dir_lights, shininess, whole, lit):
 
 
 @fragment_kernel
-def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, normals, ray,
-                           eye, dir_lights, rgba, shininess, whole, color, runs, planes, attr,
-                           lit, columns, starts):
+def shade_rows_directional(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
+                           normals, ray, eye, dir_lights, rgba, shininess, whole, color, runs,
+                           planes, attr, lit, columns, starts):
     """One-sided Phong shading with only directional lights and material colours (OpenGL
-    2.1 §2.14.1), rows ``row_min..row_max``: ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the
-    interpolated normal renormalized, plus, when ``ray`` or ``eye`` is not None, each
-    light's Blinn-Phong term. ``ray`` (4,) (gx, hx, gy, hy) gives a perspective
-    projection's pixel rays: the view vector at NDC (xn, yn) is (gx·xn + hx, gy·yn + hy, 1)
-    normalized (``ray_view``), so no eye-space position is interpolated. For other
-    projections ``eye``, the eye-space vertices, gives it (their planes, interpolated per
+    2.1 §2.14.1), rows ``row_min..row_max``, columns ``col_min..col_max``:
+    ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the interpolated normal renormalized, plus, when
+    ``ray`` or ``eye`` is not None, each light's Blinn-Phong term. ``ray`` (4,) (gx, hx, gy,
+    hy) gives a perspective projection's pixel rays: the view vector at NDC (xn, yn) is
+    (gx·xn + hx, gy·yn + hy, 1) normalized (``ray_view``), so no eye-space position is
+    interpolated. For other projections ``eye``, the eye-space vertices, gives it (their planes, interpolated per
     pixel: ``view_vector``). Each combination (both None: Lambert; ``ray``; ``eye``) is
     its own compiled version (never both set: the specular would be added twice): Numba
     prunes the ``is None`` branches as it compiles, so the Lambert one holds no specular
@@ -847,7 +858,7 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
         n_runs = 0
         gathered = 0
         k = 0
-        for j in range(row_runs(row_ids, starts)):
+        for j in range(row_runs(row_ids, col_min, col_max, starts)):
             c, end = starts[j], starts[j + 1]
             f = row_ids[c]
             if f >= 0:
@@ -885,9 +896,9 @@ def shade_rows_directional(row_min, row_max, ids, width, height, faces, clip, no
 
 
 @fragment_kernel
-def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, clip, normals,
-                                dir_lights, rgba, color, uvs, rest, texels, table, tex, planes,
-                                taps, tap_w, trgba, lit, starts):
+def shade_rows_lambert_textured(row_min, row_max, col_min, col_max, ids, width, height, faces,
+                                clip, normals, dir_lights, rgba, color, uvs, rest, texels, table,
+                                tex, planes, taps, tap_w, trgba, lit, starts):
     """Lambert shading (``shade_rows_directional`` without specular) with a texture
     modulating the diffuse colour, run by run: ``uvs`` (V, 2),
     ``rest`` (4,) the lit colour without the diffuse part (emission, and the ambient term
@@ -902,7 +913,7 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
-        for j in range(row_runs(row_ids, starts)):
+        for j in range(row_runs(row_ids, col_min, col_max, starts)):
             c, end = starts[j], starts[j + 1]
             f = row_ids[c]
             if f >= 0:
@@ -929,8 +940,8 @@ def shade_rows_lambert_textured(row_min, row_max, ids, width, height, faces, cli
 
 
 @fragment_kernel
-def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye, normals,
-                          material, lights, ambient, color, base, rgba, starts):
+def shade_rows_phong_runs(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
+                          eye, normals, material, lights, ambient, color, base, rgba, starts):
     """Phong shading without vertex colours, any lights and reflectance model: per run of
     one face's pixels in a row, the attribute planes of the eye-space normal and position
     (``face_planes3``), then per pixel the
@@ -945,7 +956,7 @@ def shade_rows_phong_runs(row_min, row_max, ids, width, height, faces, clip, eye
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
-        for j in range(row_runs(row_ids, starts)):
+        for j in range(row_runs(row_ids, col_min, col_max, starts)):
             c, end = starts[j], starts[j + 1]
             f = row_ids[c]
             if f >= 0:
