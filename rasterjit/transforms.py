@@ -14,6 +14,7 @@ Each constructor returns the same matrix as its OpenGL 2.1 / GLU 1.3 namesake.
 Does not own: the perspective divide, clipping or any per-vertex loop over a mesh (the
 vertex stage kernels do that; ``transform_points`` is a convenience for tests and tools).
 """
+import functools
 import math
 import numbers
 
@@ -137,8 +138,20 @@ def _relative_determinant(a):
     or per-axis scale (``scale(1e200)``, ``scale(1, 1, 1e-20)``) nor on the size of a
     translation (``translate(5e7, 0, 0)``, whose last column the column scaling shrinks);
     it is in 0..1 (Hadamard's inequality), 1 for orthogonal rows, 0 with a zero row or
-    column or a rank-deficient matrix."""
+    column or a rank-deficient matrix.
+
+    Every draw checks its model and model-view matrices, and a scene draws the same ones
+    frame after frame, so results are kept for the last matrices seen (about 40 us of
+    numpy calls each, against 2 us for the look-up)."""
     a = np.array(a, dtype=np.float64)
+    return _equilibrated_determinant(a.shape, a.tobytes())
+
+
+@functools.lru_cache(maxsize=1024)
+def _equilibrated_determinant(shape, data):
+    """``_relative_determinant`` of the float64 matrix of ``shape`` whose bytes are
+    ``data``."""
+    a = np.frombuffer(data, np.float64).reshape(shape).copy()
     cols = np.max(np.abs(a), axis=0)
     if not np.all(cols > 0):
         return 0.0
