@@ -367,6 +367,28 @@ def test_singular_transforms_are_refused(m):
         T.check_invertible(m, "view")
 
 
+def test_invertibility_is_judged_on_the_matrix_as_it_is_now():
+    # results are kept per matrix (by its values): a matrix changed in place after a check
+    # is judged again, and matrices equal in value share a result
+    m = T.rotate(30, (1, 0, 0)) @ T.translate(1, 2, 3)
+    assert T.check_invertible(m, "model") is m
+    m[2] = 0.0                                   # now flattens space
+    with pytest.raises(ValueError, match="model is singular"):
+        T.check_invertible(m, "model")
+    with pytest.raises(ValueError, match="m is singular"):
+        T.normal_matrix(m)
+    m[2] = (0, 0, 1, 0)
+    assert T.check_invertible(m, "model") is m
+    assert np.allclose(T.normal_matrix(m) @ m[:3, :3].T, np.eye(3))
+    pipe = rj.Pipeline(4, 4)
+    for model in (m, np.diag([1.0, 1.0, 0.0, 1.0]), m):
+        if model[2, 2] == 0:
+            with pytest.raises(ValueError, match="model is singular"):
+                pipe.draw(rj.shapes.cube(), model=model)
+        else:
+            pipe.draw(rj.shapes.cube(), model=model)
+
+
 # ------------------------------------------------------------------ compose / as_matrix / points
 def test_compose_left_to_right():
     a, b, c = T.rotate_x(30), T.translate(1, 2, 3), T.scale(2, 1, 3)
