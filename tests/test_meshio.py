@@ -325,6 +325,11 @@ def test_ply_ascii_malformed(tmp_path):
         load_mesh(write(tmp_path, "a.ply", head + b"0 0 0\n1 0 0\n0 x 0\n3 0 1 2\n"))
     with pytest.raises(MeshFormatError, match="truncated"):
         load_mesh(write(tmp_path, "b.ply", head + b"0 0 0\n1 0 0\n0 1 0\n3 0 1\n"))
+    # a count its uchar type cannot hold is named as such, not taken for a truncated file
+    with pytest.raises(MeshFormatError, match="larger than its count type holds"):
+        load_mesh(write(tmp_path, "d.ply", head + b"0 0 0\n1 0 0\n0 1 0\n256 0 1 2\n"))
+    with pytest.raises(MeshFormatError, match="negative, fractional"):
+        load_mesh(write(tmp_path, "e.ply", head + b"0 0 0\n1 0 0\n0 1 0\n2.5 0 1 2\n"))
     with pytest.raises(MeshFormatError, match="claims"):
         load_mesh(write(tmp_path, "c.ply", head.replace(b"vertex 3", b"vertex 9") +
                         b"0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"))

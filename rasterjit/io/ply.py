@@ -217,7 +217,7 @@ def _walk_error(path, el, end):
                             f"inside its {el.count} records)", path=path)
     if end == _walk.BAD_COUNT:
         raise MeshFileError(f"{path}: element '{el.name}' has a list count that is negative, "
-                            f"fractional or larger than any file", path=path)
+                            f"fractional or larger than its count type holds", path=path)
 
 
 def _ascii_element(path, tokens, pos, el, where):
@@ -233,10 +233,12 @@ def _ascii_element(path, tokens, pos, el, where):
             _check_ascii_int(path, el, name, item, arr[:, i],
                              pos + np.arange(el.count) * n_props + i, where)
         return {n: arr[:, i] for i, (n, _, _) in enumerate(el.props)}, pos + arr.size
-    is_list = np.array([c is not None for _, _, c in el.props], np.int64)
+    # the largest count each list's count type holds (0: not a list), at most 2**40
+    count_max = np.array([0 if c is None else min(int(np.iinfo(c).max), 1 << 40)
+                          for _, _, c in el.props], np.int64)
     offsets = np.empty((el.count, n_props), np.int64)
     counts = np.empty((el.count, n_props), np.int64)
-    end = _walk.ascii_record_offsets(tokens, pos, el.count, is_list, offsets, counts)
+    end = _walk.ascii_record_offsets(tokens, pos, el.count, count_max, offsets, counts)
     _walk_error(path, el, end)
     out = {}
     for i, (name, item, count) in enumerate(el.props):

@@ -56,19 +56,21 @@ def binary_record_offsets(buf, pos, n_records, scalar_size, count_size, count_si
 
 
 @kernel
-def ascii_record_offsets(tokens, pos, n_records, is_list, offsets, counts):
-    """Walk ``n_records`` ASCII records from token ``pos``: a scalar takes one token, a list
-    one count token plus that many. Fills offsets[r, p] (first value token) and counts."""
+def ascii_record_offsets(tokens, pos, n_records, count_max, offsets, counts):
+    """Walk ``n_records`` ASCII records from token ``pos``: a scalar (``count_max[p]`` 0)
+    takes one token, a list one count token plus that many; a count is a whole number from
+    0 to ``count_max[p]`` (what its type holds). Fills offsets[r, p] (first value token) and
+    counts."""
     n = tokens.size
-    n_props = is_list.size
+    n_props = count_max.size
     for r in range(n_records):
         for p in range(n_props):
             c = np.int64(1)
-            if is_list[p] != 0:
+            if count_max[p] != 0:
                 if pos >= n:
                     return TRUNCATED
                 t = tokens[pos]
-                if not (t >= 0.0 and t <= 2.0 ** 40) or t != np.floor(t):
+                if not (t >= 0.0 and t <= count_max[p]) or t != np.floor(t):
                     return BAD_COUNT
                 c = np.int64(t)
                 pos += 1
