@@ -31,12 +31,14 @@ def fit_camera(pipe, mesh, azimuth=0.0, elevation=0.0):
 
     Scale-free: distance, near and far follow the bounding sphere's radius whatever its size
     (a mesh 1e-30 across fills the frame like one 1 across). Only a mesh without extent (all
-    vertices at one point) gets a stand-in radius of 1e-12."""
+    vertices at one point) gets a stand-in radius: 1e-6 of the point's distance from the
+    origin (so the eye is a different point in float64 even at 1e30), or 1e-12 at the
+    origin."""
     lo, hi = mesh.bounds()              # float64: the float32 extent cannot under/overflow
     center = (lo + hi) / 2
     radius = float(np.linalg.norm(hi - lo)) / 2
     if not 0.0 < radius < np.inf:
-        radius = 1e-12
+        radius = max(float(np.abs(center).max()) * 1e-6, 1e-12)
     direction = VIEW_DIRECTION / np.linalg.norm(VIEW_DIRECTION)
     turn = transforms.rotate_y(azimuth)[:3, :3] @ transforms.rotate_x(-elevation)[:3, :3]
     direction = turn @ direction

@@ -35,6 +35,10 @@ def test_fit_camera_is_scale_free(tmp_path):
     # without extent (one point) there is nothing to scale by: the stand-in radius as before
     point = views.render_view(rj.Mesh(np.zeros((3, 3)), [[0, 1, 2]]), 16, 12)
     assert not (point.depth < 1).any()
+    for where in (1e3, 1e8, -1e20, 1e30):       # far from the origin too (the eye used to
+        point = views.render_view(rj.Mesh(np.full((3, 3), where), [[0, 1, 2]]), 16, 12)
+        assert not (point.depth < 1).any()      # land on the target: "target must be
+                                                # different from eye")
 
 
 def test_inside_out_meshes_are_flipped_for_viewing():
