@@ -202,19 +202,56 @@ def small_objects():
     return ball, models, merged
 
 
-@pytest.mark.parametrize("draws", ["100 draws", "one merged draw"])
+def llvmpipe_draws(pipe, ball, models):
+    """The llvmpipe twin of the 100 draws: one uploaded mesh drawn once per model matrix
+    (the matrices are uniforms set before each draw, as a GL application sets them per
+    object), in a complete frame (clear, draws, glFinish, readback)."""
+    frame = glpeer.lit_frame(pipe, ball)
+
+    def run():
+        frame.target.begin(frame.background)
+        for model in models:
+            frame.mesh.set_camera(pipe.projection, pipe.view, model)
+            frame.mesh.draw()
+        frame.target.finish_and_read()
+    return frame, run
+
+
+@pytest.mark.parametrize("draws", ["100 draws", "one merged draw", "llvmpipe, 100 draws"])
 def test_many_small_objects(benchmark, draws):
     """A scene of many small objects, Phong: one draw per object (placed by its model
     matrix), against the same 20k triangles merged into one mesh, so the difference is what
     100 draws cost beyond their triangles (a draw works on the bands of rows its triangles
-    touch, not on the whole 1920x1080 frame)."""
+    touch, not on the whole 1920x1080 frame); and llvmpipe's 100 draws in the same run
+    (``speedup_alternating``: llvmpipe ms / our 100 draws, the frames taking turns)."""
     benchmark.group = "many small objects: 100 spheres of 200 triangles"
     pipe = sphere_pipe()
     ball, models, merged = small_objects()
+
+    def ours():
+        for model in models:
+            pipe.draw(ball, model=model, shading="phong")
+    if draws == "llvmpipe, 100 draws":
+        if GL_MISSING:
+            pytest.skip(f"llvmpipe peer not measured: {GL_MISSING}")
+        frame, run_gl = llvmpipe_draws(pipe, ball, models)
+        run_gl()
+        pipe.clear()
+        ours()
+        diff = np.abs(frame.target.color_array()[:, :, :3].astype(int) - pipe.to_array()).max(2)
+        benchmark.pedantic(run_gl, rounds=15, iterations=1, warmup_rounds=1)
+        mine, theirs = bench.median_ms([(ours, pipe.clear), (run_gl, None)], 15)
+        benchmark.extra_info["pixels_differing"] = int((diff > 1).sum())
+        benchmark.extra_info["renderer"] = glpeer.renderer()
+        benchmark.extra_info["alternating_ms"] = {"rasterjit 100 draws": round(mine, 2),
+                                                  "llvmpipe": round(theirs, 2)}
+        benchmark.extra_info["speedup_alternating"] = round(theirs / mine, 2)
+        benchmark.extra_info["ms"] = round(benchmark.stats.stats.median * 1e3, 2)
+        benchmark.extra_info["coverage"] = round(float((frame.target.depth_array() < 1).mean()),
+                                                 4)
+        return
     if draws == "100 draws":
-        def frame():
-            for model in models:
-                pipe.draw(ball, model=model, shading="phong")
+        frame = ours
     else:
         def frame():
             pipe.draw(merged, shading="phong")
