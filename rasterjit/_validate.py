@@ -8,6 +8,7 @@ names the argument, what was expected and what was given (``InputError`` /
 Also owns the memory budget (:func:`check_memory`): objects whose arrays would exceed it
 are refused with a ``ResourceLimitError`` before anything is allocated.
 """
+import itertools
 import numbers
 import os
 
@@ -298,13 +299,28 @@ class Checked:
     construction gets the same clear error as one passed in (the packed arrays the kernels
     read are built from these values with no further checks). ``_CHECKS`` maps each field
     to ``check(value, name)``, which returns the value to store or raises InputError /
-    InputTypeError; assigning any other name is an AttributeError."""
+    InputTypeError; assigning any other name is an AttributeError.
+
+    A checked array is stored as a read-only copy of its own, so neither changing it in
+    place nor changing the array it was made from can slip past the check (numpy raises
+    "assignment destination is read-only"; assign a new value instead). Every assignment
+    to any instance takes a new ``Checked.generation``, so what is derived from these
+    values can be kept while the generation stays the same."""
 
     _CHECKS = {}
+    generation = 0
 
     def __setattr__(self, name, value):
         check = self._CHECKS.get(name)
         if check is None:
             raise AttributeError(f"{type(self).__name__} has no attribute {name!r} "
                                  f"(fields: {', '.join(self._CHECKS)})")
-        object.__setattr__(self, name, check(value, name))
+        value = check(value, name)
+        if isinstance(value, np.ndarray):
+            value = value.copy()
+            value.setflags(write=False)
+        object.__setattr__(self, name, value)
+        Checked.generation = next(_GENERATIONS)
+
+
+_GENERATIONS = itertools.count(1)     # next() is atomic: no generation is handed out twice

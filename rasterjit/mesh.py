@@ -43,7 +43,7 @@ class Mesh:
     Numba compiles a read-only array as a different type, another signature of each kernel.
     """
 
-    __slots__ = ("_vertices", "_faces", "_normals", "_uvs", "_colors")
+    __slots__ = ("_vertices", "_faces", "_normals", "_uvs", "_colors", "_with_area_normals")
 
     def __init__(self, vertices, faces, normals=None, uvs=None, colors=None):
         verts = _float_rows(vertices, "vertices", (3,))
@@ -53,6 +53,7 @@ class Mesh:
         self._normals = None if normals is None else _float_rows(normals, "normals", (3,), n)
         self._uvs = None if uvs is None else _float_rows(uvs, "uvs", (2,), n)
         self._colors = None if colors is None else _unit_colors(colors, n)
+        self._with_area_normals = None
 
     @classmethod
     def _trusted(cls, vertices, faces, normals=None, uvs=None, colors=None):
@@ -60,6 +61,7 @@ class Mesh:
         mesh = cls.__new__(cls)
         mesh._vertices, mesh._faces = vertices, faces
         mesh._normals, mesh._uvs, mesh._colors = normals, uvs, colors
+        mesh._with_area_normals = None
         return mesh
 
     # --- stored arrays (read-only views of the Mesh's own arrays) ------------------------
@@ -142,12 +144,19 @@ class Mesh:
 
     def with_normals(self, weighting="area"):
         """This mesh if it has normals, else a new Mesh sharing its arrays plus
-        :meth:`vertex_normals` computed with ``weighting``."""
+        :meth:`vertex_normals` computed with ``weighting``. A Mesh never changes, so the
+        one with area-weighted normals (what a lit draw of a mesh without normals uses) is
+        made once and kept with this mesh: later draws do not compute the normals again."""
         v.choice(weighting, "weighting", WEIGHTINGS)
         if self._normals is not None:
             return self
-        return Mesh._trusted(self._vertices, self._faces, self.vertex_normals(weighting),
+        if weighting == "area" and self._with_area_normals is not None:
+            return self._with_area_normals
+        mesh = Mesh._trusted(self._vertices, self._faces, self.vertex_normals(weighting),
                              self._uvs, self._colors)
+        if weighting == "area":
+            self._with_area_normals = mesh
+        return mesh
 
     def with_uvs(self, uvs):
         """A new Mesh sharing this one's arrays, with texture coordinates ``uvs`` (V, 2)

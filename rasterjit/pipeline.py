@@ -24,10 +24,10 @@ from ._jit import default_threads, run_workers
 from .errors import InputError, InputTypeError
 from .framebuffer import Framebuffer, check_threads
 from .kernels import parallel
-from .kernels.bin import BAND_ROWS, bin_offsets
+from .kernels.bin import BAND_ROWS, bin_offsets, mark_bands, span_pixels
 from .kernels.blend import BLEND_MODES, BLEND_NONE
 from .kernels.fragment import MODULATE, TEXTURE_MODES
-from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD
+from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD, band_columns
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
 from .kernels.shade import (BLINN, BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
                             PHONG, PHONG_MODEL, PHONG_RUNS, SHADING_MODES, UNLIT,
@@ -59,6 +59,11 @@ _MIN_VERTICES, _MIN_FACES, _MIN_SLOTS = 8192, 2048, 8192
 # (a small record costs about what 8 pixels of a band do).
 _MIN_BAND_WORK, _ITEM_PIXELS = 1 << 16, 8
 MODE_CODES = {"unlit": UNLIT, "flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
+# What _DrawState.shading_state derives and the pipeline keeps, for this many combinations
+# of lights, view, projection, material and modes (then it starts over).
+_SHADING_FIELDS = ("material", "lights", "ambient", "light_model", "lambert_rest", "variant",
+                   "dir_lights", "rgba", "whole_shininess", "view_ray")
+_SHADING_KEPT = 256
 
 
 class Pipeline:
@@ -83,6 +88,10 @@ class Pipeline:
         self.front_face = "ccw"
         self.depth_func = "less"
         self._draw_buffers = {}  # per-draw work arrays, kept and grown across draws
+        self._buffer_views = {}  # the last view of each buffer handed out: (shape, dtype, view)
+        self._lights_key = None  # what the eye-space lights were packed from, and them
+        self._eye_lights = None
+        self._shading_kept = {}  # _DrawState.shading_state's results, by what they depend on
         self.stats = {}         # the last draw: screen triangles, fragments, ms per stage
 
     # --- state, checked when set ------------------------------------------------------
@@ -165,6 +174,16 @@ class Pipeline:
     def depth_func(self, name):
         self._depth_func = v.choice(name, "depth_func", DEPTH_FUNCS)
 
+    def eye_lights(self):
+        """``pack_lights(self.lights, self.view)``: kept from draw to draw while the list of
+        lights, every light's fields (``Checked.generation``) and the view's values stay the
+        same (a scene of many objects packs its lights once)."""
+        key = (v.Checked.generation, self._view.tobytes(), *self._lights)
+        if key != self._lights_key:
+            self._eye_lights = pack_lights(self._lights, self._view)
+            self._lights_key = key
+        return self._eye_lights
+
     # --- output -------------------------------------------------------------------------
     def clear(self, color=True, depth=True):
         """Reset the colour buffer to the background and the depth buffer to 1.0."""
@@ -223,6 +242,7 @@ class Pipeline:
         mesh = mesh._kernel_arrays()     # its own arrays, not the read-only views callers get
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
+        frame.shading_state(material)
         clock = _StageClock()
         passed = 0
         n_records = 0
@@ -348,20 +368,16 @@ class _DrawState:
         self.pipe = pipe
         self.two_sided = two_sided
         self.buffers = pipe._draw_buffers
+        self.views = pipe._buffer_views
         self.mesh = mesh
         self.mode = mode
         self.width, self.height = pipe.width, pipe.height
         mv = pipe.view @ model
         self.mvp = np.ascontiguousarray(pipe.projection @ mv)
         self.mv = np.ascontiguousarray(mv)
-        if not np.all(np.isfinite(self.mvp)):
+        if not np.isfinite(self.mvp).all():        # and so mv too (it is invertible)
             raise InputError("projection @ view @ model is not finite")
-        self.nmat = (np.ascontiguousarray(transforms.normal_matrix(mv))
-                     if mode in (GOURAUD, PHONG) else np.eye(3))
-        self.material = material.packed()
-        self.lights, self.ambient = pack_lights(pipe.lights, pipe.view)
-        # the light model the kernels read: scene ambient rgb, then two-sided 0/1
-        self.light_model = np.append(self.ambient[:3], 1.0 if two_sided else 0.0)
+        self.nmat = transforms.normal_matrix(mv) if mode in (GOURAUD, PHONG) else np.eye(3)
         self.guard = guard_band(self.width, self.height)
         self.threads = pipe.threads or default_threads()
         self.chunks = 4 * self.threads
@@ -377,7 +393,13 @@ class _DrawState:
 
     def _buffer(self, name, shape, dtype=np.float64):
         """An uninitialized C-contiguous array of ``shape`` and ``dtype``: a view of the
-        pipeline's buffer ``name``, grown when too small."""
+        pipeline's buffer ``name``, grown when too small. The same request as the last one
+        for ``name`` gets the same view (most draws of a scene ask for what the one before
+        did)."""
+        last = self.views.get(name)
+        if last is not None and last[0] == shape and last[1] is dtype:
+            return last[2]
+        kind = dtype
         dtype = np.dtype(dtype)
         size = int(math.prod(shape) if isinstance(shape, tuple) else shape) * dtype.itemsize
         store = self.buffers.get(name)
@@ -388,11 +410,36 @@ class _DrawState:
                            f"triangles into {self.width}x{self.height} (work buffers)")
             store = np.empty(size + size // 4, np.uint8)
             self.buffers[name] = store
-        return store[:size].view(dtype).reshape(shape)
+        view = store[:size].view(dtype).reshape(shape)
+        self.views[name] = (shape, kind, view)
+        return view
+
+    def shading_state(self, material):
+        """The packed material and eye-space lights, the light model the kernels read
+        (scene ambient rgb, then two-sided 0/1) and the shading kernel (``shade_variant``).
+        They depend only on the lights, view and projection, the material, the fields of
+        these (``Checked.generation``) and the draw's modes, so the pipeline keeps them
+        for the last ``_SHADING_KEPT`` combinations: a scene's later draws and frames look
+        them up (after ``fragment_state``)."""
+        pipe = self.pipe
+        key = (v.Checked.generation, pipe.view.tobytes(), pipe.projection.tobytes(),
+               tuple(pipe.lights), material, self.mode, self.two_sided,
+               self.mesh.colors is not None, self.forward)
+        kept = pipe._shading_kept.get(key)
+        if kept is None:
+            self.material = material.packed()
+            self.lights, self.ambient = pipe.eye_lights()
+            self.light_model = np.array([*self.ambient[:3], 1.0 if self.two_sided else 0.0])
+            self.lambert_rest = None
+            self.variant, self.dir_lights, self.rgba = self.shade_variant()
+            kept = {name: getattr(self, name) for name in _SHADING_FIELDS}
+            if len(pipe._shading_kept) >= _SHADING_KEPT:
+                pipe._shading_kept.clear()
+            pipe._shading_kept[key] = kept
+        self.__dict__.update(kept)
 
     def vertex_stage(self):
         n = self.mesh.n_vertices
-        self.variant, self.dir_lights, self.rgba = self.shade_variant()
         self.clip = self._buffer("clip", (n, 4))
         self.screen = self._buffer("screen", (n, 3), np.int32)    # x, y, outcode
         self.win_z = self._buffer("win_z", n)
@@ -441,9 +488,8 @@ class _DrawState:
                  *self.records, self.rec_mask, self.counts, result,
                  items=(m, _MIN_FACES))
         self.slots = result[:, 0].copy()             # each chunk's slots
-        self.n_records = int(result[:, 1].sum())     # screen triangles kept
+        _, self.n_records, n_pieces = result.sum(axis=0).tolist()   # screen triangles kept
         pieces = result[:, 2]
-        n_pieces = int(pieces.sum())
         if n_pieces:
             if m + n_pieces > self.rec_face.shape[0]:
                 self._records(m + n_pieces, keep=m)
@@ -493,20 +539,19 @@ class _DrawState:
         (c0, c1) of each band whose ids are this draw's (-1 where it drew nothing; c0 > c1:
         none). The other ids are not written, and the shading looks at the spans only."""
         self.ids = self._buffer("ids", self.width * self.height, np.int32)
-        has_records = (np.diff(self.band_start) > 0).view(np.uint8)
+        n_bands = self.band_start.shape[0] - 1
         if first:
-            self.touched = np.zeros(has_records.shape[0], np.uint8)
-            self.spans = np.empty((has_records.shape[0], 2), np.int64)
-        before = self.touched
-        self.touched = before | has_records
-        if last:                                # whole rows, unless the words say better
-            self.spans[:, 0] = np.where(self.touched, 0, 1)
-            self.spans[:, 1] = np.where(self.touched, self.width - 1, 0)
+            self.touched = np.zeros(n_bands, np.uint8)
+            self.spans = np.empty((n_bands, 2), np.int64)
+        before = self.touched.copy()
+        # whole rows when last, unless the words say better
+        bands = mark_bands(self.band_start, self.touched, last, self.width, self.spans)
         columns = self.width
-        if self.items.shape[0] * _ITEM_PIXELS < _MIN_BAND_WORK:   # few records: how wide
-            boxes = self.rec_box[self.items]                       # they reach is cheap
-            columns = int(boxes[:, 1].max() - boxes[:, 0].min() + 1) if len(boxes) else 0
-        items = self.band_work(int(has_records.sum()) * BAND_ROWS * columns)
+        n_items = self.items.shape[0]
+        if n_items * _ITEM_PIXELS < _MIN_BAND_WORK:     # few records: how wide they reach
+            c0, c1 = band_columns(self.items, 0, n_items, self.rec_box)      # is cheap
+            columns = max(c1 - c0 + 1, 0)
+        items = self.band_work(bands * BAND_ROWS * columns)
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
         if func == DEPTH_LESS and depth_write:
@@ -569,8 +614,7 @@ class _DrawState:
         width, height = self.width, self.height
         ids, spans = self.ids, self.spans
         variant = self.variant
-        pixels = int(np.maximum(spans[:, 1] - spans[:, 0] + 1, 0).sum()) * BAND_ROWS
-        run = functools.partial(self.run, items=self.band_work(pixels))
+        run = functools.partial(self.run, items=self.band_work(span_pixels(spans, BAND_ROWS)))
         if variant == CONSTANT:
             run(parallel.shade_stage_constant, ids, spans, width, height, self.rgba, color)
         elif variant == UNLIT_COLORS:
@@ -637,8 +681,7 @@ class _DrawState:
         black_specular = not mat[7:10].any()
         if directional and black_specular and mat[15] in (BLINN_PHONG, PHONG_MODEL):
             rgba = self.constant_term()
-            dir_lights = np.ascontiguousarray(
-                np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7]])
+            dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
             if textured:                # the part of rgba the texture does not modulate
                 self.lambert_rest = np.zeros(4)
                 self.lambert_rest[:3] = mat[11:14] + (0.0 if mat[14] != 0.0
@@ -649,8 +692,8 @@ class _DrawState:
             # Lambert plus a Blinn-Phong specular; the shininess as a whole number for the
             # power by squaring (< 256), else -1
             rgba = self.constant_term()
-            dir_lights = np.ascontiguousarray(
-                np.c_[lights[:, 1:4], mat[3:6] * lights[:, 4:7], mat[7:10] * lights[:, 4:7]])
+            dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7],
+                                         mat[7:10] * lights[:, 4:7]), axis=1)
             s = mat[10]
             self.whole_shininess = int(s) if s == int(s) and s < 256 else -1
             return BLINN, dir_lights, rgba

@@ -143,7 +143,7 @@ def _relative_determinant(a):
     Every draw checks its model and model-view matrices, and a scene draws the same ones
     frame after frame, so results are kept for the last matrices seen (about 40 us of
     numpy calls each, against 2 us for the look-up)."""
-    a = np.array(a, dtype=np.float64)
+    a = np.asarray(a, dtype=np.float64)
     return _equilibrated_determinant(a.shape, a.tobytes())
 
 
@@ -198,15 +198,25 @@ def normal_matrix(m):
     if arr.shape not in ((3, 3), (4, 4)):
         raise InputError(f"m must be a 3x3 or 4x4 matrix, got shape {arr.shape}")
     a = np.array(arr[:3, :3], dtype=np.float64)
-    if not np.all(np.isfinite(a)):
+    if not np.isfinite(a).all():
         raise InputError("m must be finite; its upper-left 3x3 holds NaN or inf")
-    rel = _relative_determinant(a)
+    return _inverse_transpose(a.tobytes()).copy()
+
+
+@functools.lru_cache(maxsize=1024)
+def _inverse_transpose(data):
+    """``normal_matrix`` of the finite 3x3 float64 matrix whose bytes are ``data``, kept
+    for the last matrices seen (each draw lit per vertex or pixel asks for its model-view
+    matrix's; a scene asks for the same ones frame after frame). Never handed out: the
+    caller copies it."""
+    a = np.frombuffer(data, np.float64).reshape(3, 3)
+    rel = _equilibrated_determinant((3, 3), data)
     if not rel >= _SINGULAR_TOLERANCE:
         raise InputError(f"m is singular (its upper-left 3x3 has scale-free determinant "
                          f"{rel:.3g}); a normal matrix needs an invertible transform")
     with np.errstate(over="ignore"):
         inverse = np.linalg.inv(a).T
-    if not np.all(np.isfinite(inverse)):
+    if not np.isfinite(inverse).all():
         raise InputError("m's upper-left 3x3 is invertible but its inverse overflows float64 "
                          "(a scale below about 1e-308)")
     return np.ascontiguousarray(inverse)

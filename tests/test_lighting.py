@@ -541,6 +541,105 @@ def test_fields_changed_after_construction_take_effect():
     assert np.all(images[2] == 0)        # red diffuse under a green light: black
 
 
+def test_checked_arrays_are_read_only_copies():
+    # a field cannot change behind its check: not through the array it was given, nor in place
+    given = np.array([0.0, 0.0, -1.0])
+    light = rj.DirectionalLight(given)
+    given[:] = 0.0                                   # would be the zero vector
+    assert light.direction.tolist() == [0.0, 0.0, -1.0]
+    with pytest.raises(ValueError, match="read-only"):
+        light.direction[2] = np.nan
+    material = rj.Material(diffuse=(0.5, 0.5, 0.5))
+    with pytest.raises(ValueError, match="read-only"):
+        material.diffuse[3] = 7.0                    # alpha outside 0..1
+    material.diffuse = (0.25, 0.5, 0.75)             # assigning anew is how to change it
+    assert material.diffuse.tolist() == [0.25, 0.5, 0.75, 1.0]
+
+
+def _state_image(state, mesh):
+    """One draw of ``mesh`` in ``state``'s lights, view, projection and draw arguments."""
+    pipe = rj.Pipeline(40, 30)
+    pipe.view, pipe.projection, pipe.lights = state["view"], state["projection"], state["lights"]
+    pipe.draw(mesh, **state["draw"])
+    return pipe.color.copy()
+
+
+def test_kept_shading_state_follows_every_change():
+    # A pipeline keeps the packed lights, material and shading variant from draw to draw
+    # (Pipeline.eye_lights, _DrawState.shading_state). After each change below, a draw in
+    # that pipeline must equal, bit for bit, the same draw in a fresh pipeline.
+    sphere = rj.shapes.sphere(1.0, 24, 12)
+    light = rj.DirectionalLight((0, 0, -1), (1, 1, 1))
+    ambient = rj.AmbientLight((0.1, 0.1, 0.1))
+    material = rj.Material(diffuse=(0.8, 0.8, 0.8))
+    pipe = rj.Pipeline(40, 30)
+    pipe.view = rj.look_at((0, 0, 3), (0, 0, 0), (0, 1, 0))
+    pipe.projection = rj.perspective(40, 40 / 30, 0.5, 10)
+    pipe.lights = [light]
+    args = {"material": material, "shading": "phong"}
+
+    def same_list():                       # the pipeline's own list, changed in place
+        pipe.lights.append(ambient)
+
+    def spot():
+        pipe.lights = [rj.SpotLight((0, 0, 3), (0, 0, -1), cutoff=10.0)]   # the sphere: 19.5°
+
+    def bigger_spot():
+        pipe.lights[0].cutoff = 40.0
+
+    def move_view_in_place():
+        pipe.view[0, 3] = 0.25
+
+    def specular():
+        material.specular = (0.5, 0.5, 0.5)
+
+    def another_material():                # equal values, another object
+        args["material"] = rj.Material(diffuse=(0.8, 0.8, 0.8), specular=(0.5, 0.5, 0.5))
+
+    def orthographic():
+        pipe.projection = rj.ortho(-2, 2, -1.5, 1.5, 0.5, 10)
+
+    def see_through():
+        args.update(shading="phong", blend="over")
+        args["material"].diffuse = (0.8, 0.8, 0.8, 0.5)
+
+    changes = [                            # each changes the image, but for two_sided
+        lambda: setattr(light, "color", (1.0, 0.2, 0.2)),
+        lambda: setattr(light, "direction", (1.0, 0.0, -1.0)),
+        same_list,
+        lambda: setattr(ambient, "color", (0.0, 0.3, 0.0)),
+        lambda: setattr(material, "diffuse", (0.2, 0.4, 0.9)),
+        specular,
+        lambda: setattr(material, "shininess", 7.5),
+        lambda: setattr(material, "model", "phong"),
+        another_material,
+        orthographic,
+        lambda: args.update(shading="gouraud"),
+        lambda: args.update(two_sided=True),     # a closed sphere's outside: no change
+        lambda: args.update(shading="flat"),
+        lambda: args.update(shading="unlit"),
+        see_through,
+        move_view_in_place,
+        spot,
+        bigger_spot,
+        lambda: setattr(pipe.lights[0], "position", (1.0, 0.0, 2.0)),
+    ]
+    before = None
+    for i, change in enumerate([None] + changes):
+        if change is not None:
+            change()
+        pipe.clear()
+        pipe.draw(sphere, **args)
+        state = {"view": pipe.view.copy(), "projection": pipe.projection,
+                 "lights": list(pipe.lights), "draw": dict(args)}
+        want = _state_image(state, sphere)
+        assert np.array_equal(pipe.color, want), f"change {i}"
+        assert want[..., :3].max() > 0.05, f"change {i}: a black image"
+        if change is not None and i != 12:                      # 12: two_sided
+            assert not np.array_equal(want, before), f"change {i} changed nothing"
+        before = want
+
+
 def test_showcase_microfacet_row_goes_from_glossy_to_rough():
     import os
     from rasterjit.io import render_scene

@@ -273,6 +273,8 @@ def test_with_normals():
     assert np.shares_memory(n.uvs, m.uvs) and np.shares_memory(n.vertices, m.vertices)
     np.testing.assert_array_equal(m.with_normals("angle").normals, m.vertex_normals("angle"))
     assert n.with_normals() is n
+    assert m.with_normals() is n          # made once and kept: a lit draw asks every time
+    assert m.with_normals("angle") is not m.with_normals("angle")
 
 
 def test_sphere_vertex_normals_are_radial():

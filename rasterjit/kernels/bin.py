@@ -31,6 +31,33 @@ def bin_offsets(counts, offsets, band_start):
     return total
 
 
+@kernel
+def mark_bands(band_start, touched, last, width, spans):
+    """Set ``touched[band]`` for every band whose list (``band_start``) is not empty (flags
+    set by earlier batches of the draw stay set); with ``last``, every touched band's span
+    (``spans[band]``: columns c0, c1) becomes its whole rows, the others (1, 0): none.
+    Returns how many bands have records."""
+    n_bands = band_start.shape[0] - 1
+    count = 0
+    for band in range(n_bands):
+        if band_start[band + 1] > band_start[band]:
+            touched[band] = 1
+            count += 1
+        if last:
+            spans[band, 0] = 0 if touched[band] else 1
+            spans[band, 1] = width - 1 if touched[band] else 0
+    return count
+
+
+@kernel
+def span_pixels(spans, rows):
+    """Pixels in the spans (bands, 2) of bands of ``rows`` rows."""
+    total = 0
+    for band in range(spans.shape[0]):
+        total += max(spans[band, 1] - spans[band, 0] + 1, 0) * rows
+    return total
+
+
 @inline_kernel
 def bin_record(k, rec_box, cursor, items):
     """Append record ``k`` to the list of every band it touches."""
