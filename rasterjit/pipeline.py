@@ -232,12 +232,12 @@ class Pipeline:
         blend = BLEND_MODES.index(v.choice("none" if blend is None else blend, "blend",
                                            BLEND_MODES))
         alpha_ref = None if alpha_test is None else v.number(alpha_test, "alpha_test", 0.0, 1.0)
-        if material.texture is not None and mesh.uvs is None:
+        if material.texture is not None and mesh._uvs is None:
             raise InputError("material has a texture but the mesh has no uvs (texture "
                              "coordinates): give Mesh(..., uvs=...) or drop the texture")
         if mesh.n_faces == 0 or mesh.n_vertices == 0:
             return 0
-        if mode in (GOURAUD, PHONG) and mesh.normals is None:
+        if mode in (GOURAUD, PHONG) and mesh._normals is None:
             mesh = mesh.with_normals()
         mesh = mesh._kernel_arrays()     # its own arrays, not the read-only views callers get
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
@@ -488,7 +488,7 @@ class _DrawState:
                  *self.records, self.rec_mask, self.counts, result,
                  items=(m, _MIN_FACES))
         self.slots = result[:, 0].copy()             # each chunk's slots
-        _, self.n_records, n_pieces = result.sum(axis=0).tolist()   # screen triangles kept
+        self.n_slots, self.n_records, n_pieces = result.sum(axis=0).tolist()  # kept: records
         pieces = result[:, 2]
         if n_pieces:
             if m + n_pieces > self.rec_face.shape[0]:
@@ -521,7 +521,7 @@ class _DrawState:
         total = bin_offsets(self.counts, offsets, self.band_start)
         self.items = self._buffer("items", total, np.int32)
         self.run(parallel.bin_stage, self.rec_face, self.rec_box, self.n_faces, self.slots,
-                 offsets, self.items, items=(int(self.slots.sum()), _MIN_SLOTS))
+                 offsets, self.items, items=(self.n_slots, _MIN_SLOTS))
 
     def band_work(self, pixels):
         """``run``'s ``items`` for a stage over ``pixels`` pixels of bands: plus
