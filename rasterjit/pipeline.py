@@ -15,6 +15,7 @@ work arrays are sized to a batch; shading still runs once, after the last batch.
 import functools
 import math
 import time
+import weakref
 
 import numpy as np
 
@@ -422,10 +423,14 @@ class _DrawState:
         for the last ``_SHADING_KEPT`` combinations: a scene's later draws and frames look
         them up (after ``fragment_state``)."""
         pipe = self.pipe
+        # the material by id, checked through a weak reference: a kept entry must not keep a
+        # material (and its texture, perhaps large) alive after the caller dropped it
         key = (v.Checked.generation, pipe.view.tobytes(), pipe.projection.tobytes(),
-               tuple(pipe.lights), material, self.mode, self.two_sided,
+               tuple(pipe.lights), id(material), self.mode, self.two_sided,
                self.mesh.colors is not None, self.forward)
         kept = pipe._shading_kept.get(key)
+        if kept is not None and kept["of"]() is not material:
+            kept = None                             # another material, at a reused id
         if kept is None:
             self.material = material.packed()
             self.lights, self.ambient = pipe.eye_lights()
@@ -433,10 +438,12 @@ class _DrawState:
             self.lambert_rest = None
             self.variant, self.dir_lights, self.rgba = self.shade_variant()
             kept = {name: getattr(self, name) for name in _SHADING_FIELDS}
+            kept["of"] = weakref.ref(material)
             if len(pipe._shading_kept) >= _SHADING_KEPT:
                 pipe._shading_kept.clear()
             pipe._shading_kept[key] = kept
-        self.__dict__.update(kept)
+        for name in _SHADING_FIELDS:
+            setattr(self, name, kept[name])
 
     def vertex_stage(self):
         n = self.mesh.n_vertices

@@ -112,7 +112,7 @@ def as_matrix(m, name):
     if arr.shape != (4, 4):
         raise InputError(f"{name} must be a 4x4 matrix, got shape {arr.shape}")
     arr = np.array(arr, dtype=np.float64, order="C", copy=True)
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         r, c = np.argwhere(~np.isfinite(arr))[0]
         raise InputError(f"{name} must be finite; {name}[{r}, {c}] is {arr[r, c]}")
     return arr

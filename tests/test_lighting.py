@@ -640,6 +640,27 @@ def test_kept_shading_state_follows_every_change():
         before = want
 
 
+def test_kept_shading_state_does_not_keep_a_material_alive():
+    # a scene that makes a material (with a texture, perhaps large) per draw must not have
+    # the pipeline hold on to every one of them
+    import gc
+    import weakref
+    pipe = rj.Pipeline(32, 24)
+    pipe.lights = [rj.DirectionalLight((0, 0, -1))]
+    sphere = rj.shapes.sphere(0.8, 16, 8)
+    refs, reds = [], []
+    for red in (1.0, 0.5, 0.25):
+        material = rj.Material(diffuse=(red, 0.0, 0.0))
+        pipe.clear()
+        pipe.draw(sphere, material=material, shading="phong")
+        reds.append(float(pipe.color[12, 16, 0]))
+        refs.append(weakref.ref(material))
+        del material
+    gc.collect()
+    assert all(ref() is None for ref in refs)
+    assert reds[0] > reds[1] > reds[2] > 0
+
+
 def test_showcase_microfacet_row_goes_from_glossy_to_rough():
     import os
     from rasterjit.io import render_scene
