@@ -217,13 +217,16 @@ def llvmpipe_draws(pipe, ball, models):
     return frame, run
 
 
-@pytest.mark.parametrize("draws", ["100 draws", "one merged draw", "llvmpipe, 100 draws"])
+@pytest.mark.parametrize("draws", ["100 draws", "100 copies, one draw", "one merged draw",
+                                   "llvmpipe, 100 draws"])
 def test_many_small_objects(benchmark, draws):
     """A scene of many small objects, Phong: one draw per object (placed by its model
-    matrix), against the same 20k triangles merged into one mesh, so the difference is what
-    100 draws cost beyond their triangles (a draw works on the bands of rows its triangles
-    touch, not on the whole 1920x1080 frame); and llvmpipe's 100 draws in the same run
-    (``speedup_alternating``: llvmpipe ms / our 100 draws, the frames taking turns)."""
+    matrix); one draw of the 100 copies (``model`` an (N, 4, 4) stack, the same image); the
+    same 20k triangles merged into one mesh, so the difference is what 100 draws cost beyond
+    their triangles (a draw works on the bands of rows its triangles touch, not on the whole
+    1920x1080 frame); and llvmpipe's 100 draws in the same run (``speedup_alternating``:
+    llvmpipe ms / our 100 draws, and / our one draw of the copies, the frames taking
+    turns)."""
     benchmark.group = "many small objects: 100 spheres of 200 triangles"
     pipe = sphere_pipe()
     ball, models, merged = small_objects()
@@ -240,18 +243,33 @@ def test_many_small_objects(benchmark, draws):
         ours()
         diff = np.abs(frame.target.color_array()[:, :, :3].astype(int) - pipe.to_array()).max(2)
         benchmark.pedantic(run_gl, rounds=15, iterations=1, warmup_rounds=1)
-        mine, theirs = bench.median_ms([(ours, pipe.clear), (run_gl, None)], 15)
+        stack = np.array(models)
+        mine, copies, theirs = bench.median_ms(
+            [(ours, pipe.clear), (lambda: pipe.draw(ball, model=stack, shading="phong"),
+                                  pipe.clear), (run_gl, None)], 15)
         benchmark.extra_info["pixels_differing"] = int((diff > 1).sum())
         benchmark.extra_info["renderer"] = glpeer.renderer()
         benchmark.extra_info["alternating_ms"] = {"rasterjit 100 draws": round(mine, 2),
-                                                  "llvmpipe": round(theirs, 2)}
+                                                  "rasterjit 100 copies, one draw":
+                                                  round(copies, 2), "llvmpipe": round(theirs, 2)}
         benchmark.extra_info["speedup_alternating"] = round(theirs / mine, 2)
+        benchmark.extra_info["speedup_alternating_copies"] = round(theirs / copies, 2)
         benchmark.extra_info["ms"] = round(benchmark.stats.stats.median * 1e3, 2)
         benchmark.extra_info["coverage"] = round(float((frame.target.depth_array() < 1).mean()),
                                                  4)
         return
     if draws == "100 draws":
         frame = ours
+    elif draws == "100 copies, one draw":
+        stack = np.array(models)
+
+        def frame():
+            pipe.draw(ball, model=stack, shading="phong")
+        frame()
+        image = pipe.color.copy()
+        pipe.clear()
+        ours()
+        assert np.array_equal(image, pipe.color)       # the same image as the 100 draws
     else:
         def frame():
             pipe.draw(merged, shading="phong")

@@ -206,7 +206,10 @@ class Pipeline:
     def draw(self, mesh, material=None, model=None, shading="phong", depth_write=True,
              two_sided=False, blend=None, alpha_test=None):
         """Draw ``mesh`` with ``material`` (default ``Material()``), placed by ``model`` (4x4,
-        default identity), shaded "unlit", "flat", "gouraud" or "phong". ``two_sided``
+        default identity), shaded "unlit", "flat", "gouraud" or "phong". ``model`` may also
+        be an (N, 4, 4) stack: N copies (instances) of the mesh, copy i placed by
+        ``model[i]``, drawn in that order in one draw, the same image as N draws at about the
+        cost of one draw of a mesh N times as large. ``two_sided``
         (GL_LIGHT_MODEL_TWO_SIDE): surfaces seen from behind (n·v < 0: per pixel in Phong,
         per vertex in Gouraud, by the face normal in flat shading) are lit with the normal
         flipped.
@@ -224,7 +227,7 @@ class Pipeline:
         if not isinstance(material, Material):
             raise InputTypeError(f"material must be a rasterjit.Material, "
                                  f"got {type(material).__name__}")
-        model = np.eye(4) if model is None else _invertible(model, "model")
+        model = np.eye(4) if model is None else _model_matrices(model)
         mode = MODE_CODES[v.choice(shading, "shading", SHADING_MODES)]
         if not isinstance(two_sided, (bool, np.bool_)):
             raise InputTypeError(f"two_sided must be True or False, got {two_sided!r}")
@@ -236,11 +239,18 @@ class Pipeline:
         if material.texture is not None and mesh._uvs is None:
             raise InputError("material has a texture but the mesh has no uvs (texture "
                              "coordinates): give Mesh(..., uvs=...) or drop the texture")
-        if mesh.n_faces == 0 or mesh.n_vertices == 0:
+        if mesh.n_faces == 0 or mesh.n_vertices == 0 or len(model) == 0:
             return 0
         if mode in (GOURAUD, PHONG) and mesh._normals is None:
             mesh = mesh.with_normals()
         mesh = mesh._kernel_arrays()     # its own arrays, not the read-only views callers get
+        if model.ndim == 3:
+            copies = model.shape[0]
+            per_copy = (mesh.n_faces * 3 * mesh.faces.itemsize + mesh.n_vertices
+                        * (8 * (mesh.uvs is not None) + 16 * (mesh.colors is not None)))
+            v.check_memory(copies * per_copy, f"drawing {copies} copies of a mesh of "
+                                              f"{mesh.n_faces} triangles (their faces)")
+            mesh = mesh.instanced(copies)
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         frame.shading_state(material)
@@ -332,6 +342,21 @@ class _StageClock:
 _DEFAULT_MATERIAL = Material()          # draw's default: never handed out, only packed
 
 
+def _model_matrices(model):
+    """``model`` as one checked invertible 4x4 matrix, or as an (N, 4, 4) stack of them
+    (``model[i]`` checked as such)."""
+    arr = v.numeric_array(model, "model")
+    if arr.ndim != 3:
+        return _invertible(model, "model")
+    if arr.shape[1:] != (4, 4):
+        raise InputError(f"model must be a 4x4 matrix or an (N, 4, 4) stack of them, got "
+                         f"shape {arr.shape}")
+    checked = np.empty(arr.shape)
+    for i in range(arr.shape[0]):
+        checked[i] = _invertible(arr[i], f"model[{i}]")
+    return checked
+
+
 def _invertible(m, name):
     """A checked 4x4 matrix that must be invertible (a transform that flattens space
     leaves no normals, depth or coverage to speak of)."""
@@ -373,12 +398,17 @@ class _DrawState:
         self.mesh = mesh
         self.mode = mode
         self.width, self.height = pipe.width, pipe.height
-        mv = pipe.view @ model
+        mv = pipe.view @ model                     # (4, 4), or (N, 4, 4) for N copies
         self.mvp = np.ascontiguousarray(pipe.projection @ mv)
         self.mv = np.ascontiguousarray(mv)
         if not np.isfinite(self.mvp).all():        # and so mv too (it is invertible)
             raise InputError("projection @ view @ model is not finite")
-        self.nmat = transforms.normal_matrix(mv) if mode in (GOURAUD, PHONG) else np.eye(3)
+        lit = mode in (GOURAUD, PHONG)
+        if mv.ndim == 2:
+            self.nmat = transforms.normal_matrix(mv) if lit else np.eye(3)
+        else:
+            self.nmat = (np.stack([transforms.normal_matrix(m) for m in mv]) if lit
+                         else np.zeros((mv.shape[0], 3, 3)) + np.eye(3))
         self.guard = guard_band(self.width, self.height)
         self.threads = pipe.threads or default_threads()
         self.chunks = 4 * self.threads
@@ -461,9 +491,21 @@ class _DrawState:
         # dragon: 44 -> 39 bytes a triangle beyond the mesh); the shading renormalizes
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3),
                                         np.float32)
-        self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
-                 self.width, self.height, normals, self.nmat, self.clip, self.screen, self.win_z,
-                 self.eye, self.eye_normals, self.chunks, items=(n, _MIN_VERTICES))
+        if self.mesh.instances == 1:
+            self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
+                     self.width, self.height, normals, self.nmat, self.clip, self.screen,
+                     self.win_z, self.eye, self.eye_normals, self.chunks,
+                     items=(n, _MIN_VERTICES))
+        else:                           # copy i's vertices, by its matrices, into its rows
+            m = self.mesh.vertices.shape[0]
+            for i in range(self.mesh.instances):
+                rows = slice(i * m, (i + 1) * m)
+                self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp[i], self.mv[i],
+                         self.guard, self.width, self.height, normals, self.nmat[i],
+                         self.clip[rows], self.screen[rows], self.win_z[rows],
+                         self.eye[rows] if use_eye else self.eye,
+                         self.eye_normals[rows] if use_normals else self.eye_normals,
+                         self.chunks, items=(m, _MIN_VERTICES))
         self.colors = (self.mesh.colors if self.mesh.colors is not None
                        else np.zeros((0, 4), np.float32))
         self.vertex_rgba = np.zeros((0, 4))

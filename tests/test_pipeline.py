@@ -757,3 +757,72 @@ def test_a_draw_into_some_bands_equals_one_draw_of_both_meshes(case, monkeypatch
     assert not np.array_equal(color[:32], color[32:64])               # and not one colour
     assert np.array_equal(depth, depth1) and np.array_equal(color, color1)
     assert passed == passed1
+
+
+@pytest.mark.parametrize("case", [
+    "unlit", "unlit colors", "flat", "gouraud", "phong", "phong specular", "phong point light",
+    "phong textured", "gouraud textured", "two-sided", "over", "lequal", "batches",
+    "two threads"])
+def test_copies_in_one_draw_equal_one_draw_each(case, monkeypatch):
+    # draw(mesh, model=stack) is N draws in one: the same colour, depth and fragment count
+    # as drawing the mesh once per matrix, in that order, bit for bit
+    from rasterjit import pipeline
+    mesh = rj.shapes.sphere(radius=0.5, segments=12, rings=6)
+    rng = np.random.default_rng(7)
+    colors = rng.uniform(0.2, 1.0, (mesh.n_vertices, 4)).astype(np.float32)
+    mesh = rj.Mesh(mesh.vertices, mesh.faces, normals=mesh.normals, uvs=mesh.uvs,
+                   colors=colors if case == "unlit colors" else None)
+    stack = np.array([rj.compose(rj.translate(*rng.uniform(-1.2, 1.2, 2), rng.uniform(-1, 1)),
+                                 rj.rotate(rng.uniform(0, 360), (1, 1, 0)),
+                                 rj.scale(rng.uniform(0.5, 1.5), 1.0, rng.uniform(0.5, 1.5)))
+                      for _ in range(9)])
+    shading = {"two-sided": "gouraud", "over": "phong", "lequal": "phong", "batches": "phong",
+               "two threads": "phong"}.get(case, case.split()[0])
+    material = rj.Material(diffuse=(0.8, 0.6, 0.4, 0.6 if case == "over" else 1.0),
+                           specular=0.5 if "specular" in case else 0.0, shininess=16)
+    if "textured" in case:
+        texels = rng.uniform(0, 1, (16, 16, 3)).astype(np.float32)
+        material = rj.Material(texture=rj.Texture(texels, filter="bilinear"))
+    if case == "batches":
+        monkeypatch.setattr(pipeline, "_ONE_BATCH_MAX", 0)
+        monkeypatch.setattr(pipeline, "_BATCH_FACES", 100)
+    args = dict(material=material, shading=shading, two_sided=case == "two-sided",
+                blend="over" if case == "over" else None)
+    images = []
+    for models in (list(stack), [stack]):
+        pipe = rj.Pipeline(96, 64, threads=2 if case == "two threads" else 1)
+        pipe.view = rj.look_at((0.3, 0.4, 4), (0, 0, 0), (0, 1, 0))
+        pipe.projection = rj.perspective(50, 1.5, 0.5, 10)
+        pipe.lights = [rj.AmbientLight(0.2), rj.DirectionalLight((-1, -0.5, -1))]
+        if case == "phong point light":
+            pipe.lights = pipe.lights + [rj.PointLight((0.5, 1.5, 2.0), (0.6, 0.6, 0.6))]
+        if case == "lequal":
+            pipe.depth_func = "lequal"
+        passed = sum(pipe.draw(mesh, model=m, **args) for m in models)
+        images.append((pipe.color.copy(), pipe.depth.copy(), passed))
+    (color, depth, passed), (color1, depth1, passed1) = images
+    assert (depth < 1).mean() > 0.2 and color[..., :3].max() > 0.1     # something drawn
+    assert np.array_equal(depth, depth1) and np.array_equal(color, color1)
+    assert passed == passed1
+
+
+def test_copies_are_checked_each():
+    pipe = rj.Pipeline(16, 12)
+    cube = rj.shapes.cube()
+    good = np.array([np.eye(4), rj.translate(0.5, 0, 0)])
+    assert pipe.draw(cube, model=np.zeros((0, 4, 4))) == 0
+    assert (pipe.depth == 1).all()                               # no copies: nothing drawn
+    singular = good.copy()
+    singular[1] = rj.scale(1, 0, 1)
+    with pytest.raises(ValueError, match=r"model\[1\] is singular"):
+        pipe.draw(cube, model=singular)
+    not_finite = good.copy()
+    not_finite[1, 0, 3] = np.inf
+    with pytest.raises(ValueError, match=r"model\[1\] must be finite"):
+        pipe.draw(cube, model=not_finite)
+    with pytest.raises(ValueError, match=r"model must be a 4x4 matrix or an \(N, 4, 4\)"):
+        pipe.draw(cube, model=np.zeros((2, 3, 3)))
+    with pytest.raises(ValueError, match="model must be a 4x4 matrix"):
+        pipe.draw(cube, model=np.eye(3))
+    assert (pipe.depth == 1).all()                               # refused before drawing
+    assert pipe.draw(cube, model=good, shading="unlit") > 0
