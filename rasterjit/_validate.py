@@ -322,5 +322,11 @@ class Checked:
         object.__setattr__(self, name, value)
         Checked.generation = next(_GENERATIONS)
 
+    def __setstate__(self, state):
+        """``copy``, ``deepcopy`` and ``pickle`` restore the fields through the checks, so
+        a copy's arrays are read-only copies too."""
+        for name, value in state.items():
+            setattr(self, name, value)
+
 
 _GENERATIONS = itertools.count(1)     # next() is atomic: no generation is handed out twice

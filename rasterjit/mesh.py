@@ -362,30 +362,29 @@ class _KernelArrays:
     """A Mesh's arrays as plain attributes (writable, not copied): what the pipeline's
     stages read (``Mesh._kernel_arrays``)."""
 
-    __slots__ = ("vertices", "faces", "normals", "uvs", "colors", "n_vertices", "n_faces",
-                 "instances")
+    __slots__ = ("vertices", "faces", "normals", "uvs", "colors", "n_vertices", "n_faces")
 
     def __init__(self, mesh):
         self.vertices, self.faces = mesh._vertices, mesh._faces
         self.normals, self.uvs, self.colors = mesh._normals, mesh._uvs, mesh._colors
         self.n_vertices, self.n_faces = mesh.n_vertices, mesh.n_faces
-        self.instances = 1
 
-    def instanced(self, n):
+    def instanced(self, n, with_uvs=True):
         """These arrays for ``n`` copies of the mesh drawn as one (``Pipeline.draw`` with a
         stack of model matrices): copy i's vertices are numbers i·V .. i·V + V − 1 of the
-        draw, so its faces are the mesh's plus i·V, in copy order, and its uvs and colours
-        are the mesh's again. ``vertices`` and ``normals`` stay the mesh's: the vertex stage
-        transforms them once per copy (``instances`` = n, ``n_vertices`` = n·V)."""
+        draw, so its faces are the mesh's plus i·V, in copy order, and its uvs (unless not
+        ``with_uvs``: an untextured draw reads none) and colours are the mesh's again.
+        ``vertices`` and ``normals`` stay the mesh's: the vertex stage transforms them once
+        per copy (``n_vertices`` = n·V)."""
         out = _KernelArrays.__new__(_KernelArrays)
         v_count = self.n_vertices
         out.vertices, out.normals = self.vertices, self.normals
-        out.instances, out.n_vertices, out.n_faces = n, n * v_count, n * self.n_faces
+        out.n_vertices, out.n_faces = n * v_count, n * self.n_faces
         index = np.int32 if n * v_count < 2 ** 31 else np.int64
         base = (np.arange(n, dtype=np.int64) * v_count).astype(index)
         faces = self.faces.astype(index, copy=False)
         out.faces = (faces[None] + base[:, None, None]).reshape(-1, 3)
-        out.uvs = None if self.uvs is None else np.tile(self.uvs, (n, 1))
+        out.uvs = None if self.uvs is None or not with_uvs else np.tile(self.uvs, (n, 1))
         out.colors = None if self.colors is None else np.tile(self.colors, (n, 1))
         return out
 

@@ -90,8 +90,7 @@ class Pipeline:
         self.depth_func = "less"
         self._draw_buffers = {}  # per-draw work arrays, kept and grown across draws
         self._buffer_views = {}  # the last view of each buffer handed out: (shape, dtype, view)
-        self._lights_key = None  # what the eye-space lights were packed from, and them
-        self._eye_lights = None
+        self._lights_kept = (None, None)   # (what the lights were packed from, the packing)
         self._shading_kept = {}  # _DrawState.shading_state's results, by what they depend on
         self.stats = {}         # the last draw: screen triangles, fragments, ms per stage
 
@@ -175,15 +174,17 @@ class Pipeline:
     def depth_func(self, name):
         self._depth_func = v.choice(name, "depth_func", DEPTH_FUNCS)
 
-    def eye_lights(self):
+    def _packed_lights(self):
         """``pack_lights(self.lights, self.view)``: kept from draw to draw while the list of
-        lights, every light's fields (``Checked.generation``) and the view's values stay the
-        same (a scene of many objects packs its lights once)."""
+        lights, every light's and material's fields (``Checked.generation``) and the view's
+        values stay the same (a scene of many objects packs its lights once). The kernels
+        only read the arrays."""
         key = (v.Checked.generation, self._view.tobytes(), *self._lights)
-        if key != self._lights_key:
-            self._eye_lights = pack_lights(self._lights, self._view)
-            self._lights_key = key
-        return self._eye_lights
+        kept_key, packed = self._lights_kept
+        if key != kept_key:
+            packed = pack_lights(self._lights, self._view)
+            self._lights_kept = (key, packed)
+        return packed
 
     # --- output -------------------------------------------------------------------------
     def clear(self, color=True, depth=True):
@@ -208,8 +209,8 @@ class Pipeline:
         """Draw ``mesh`` with ``material`` (default ``Material()``), placed by ``model`` (4x4,
         default identity), shaded "unlit", "flat", "gouraud" or "phong". ``model`` may also
         be an (N, 4, 4) stack: N copies (instances) of the mesh, copy i placed by
-        ``model[i]``, drawn in that order in one draw, the same image as N draws at about the
-        cost of one draw of a mesh N times as large. ``two_sided``
+        ``model[i]``, drawn in that order in one draw: the same image as N draws, at the cost
+        of one draw of a mesh N times as large plus a few µs a copy. ``two_sided``
         (GL_LIGHT_MODEL_TWO_SIDE): surfaces seen from behind (n·v < 0: per pixel in Phong,
         per vertex in Gouraud, by the face normal in flat shading) are lit with the normal
         flipped.
@@ -245,12 +246,7 @@ class Pipeline:
             mesh = mesh.with_normals()
         mesh = mesh._kernel_arrays()     # its own arrays, not the read-only views callers get
         if model.ndim == 3:
-            copies = model.shape[0]
-            per_copy = (mesh.n_faces * 3 * mesh.faces.itemsize + mesh.n_vertices
-                        * (8 * (mesh.uvs is not None) + 16 * (mesh.colors is not None)))
-            v.check_memory(copies * per_copy, f"drawing {copies} copies of a mesh of "
-                                              f"{mesh.n_faces} triangles (their faces)")
-            mesh = mesh.instanced(copies)
+            mesh = _copies(mesh, model.shape[0], material.texture is not None)
         frame = _DrawState(self, mesh, material, model, mode, bool(two_sided))
         frame.fragment_state(material, blend, alpha_ref, bool(depth_write))
         frame.shading_state(material)
@@ -342,19 +338,39 @@ class _StageClock:
 _DEFAULT_MATERIAL = Material()          # draw's default: never handed out, only packed
 
 
+def _copies(mesh, copies, textured):
+    """``mesh`` (kernel arrays) as ``copies`` copies in one draw (``instanced``), after
+    checking their size: face ids must fit int32 (records, ids, visibility words), and the
+    copies' faces, uvs (for a textured draw) and colours the memory budget."""
+    if copies * mesh.n_faces >= 2 ** 31:
+        raise InputError(f"{copies} copies of a mesh of {mesh.n_faces} triangles are "
+                         f"{copies * mesh.n_faces} triangles in one draw, more than 2**31 - 1: "
+                         f"draw them in several draws")
+    index_bytes = 4 if copies * mesh.n_vertices < 2 ** 31 else 8
+    colors = 0 if mesh.colors is None else mesh.colors.shape[1] * 4
+    per_copy = (mesh.n_faces * 3 * index_bytes
+                + mesh.n_vertices * (8 * (textured and mesh.uvs is not None) + colors))
+    v.check_memory(copies * per_copy, f"drawing {copies} copies of a mesh of "
+                                      f"{mesh.n_faces} triangles (their faces)")
+    return mesh.instanced(copies, with_uvs=textured)
+
+
 def _model_matrices(model):
-    """``model`` as one checked invertible 4x4 matrix, or as an (N, 4, 4) stack of them
-    (``model[i]`` checked as such)."""
+    """``model`` as one checked invertible 4x4 matrix, or as an (N, 4, 4) float64 copy of a
+    stack of them, all checked at once (the first bad one named ``model[i]``)."""
     arr = v.numeric_array(model, "model")
-    if arr.ndim != 3:
+    if arr.ndim < 3:
         return _invertible(model, "model")
-    if arr.shape[1:] != (4, 4):
+    if arr.ndim > 3 or arr.shape[1:] != (4, 4):
         raise InputError(f"model must be a 4x4 matrix or an (N, 4, 4) stack of them, got "
                          f"shape {arr.shape}")
-    checked = np.empty(arr.shape)
-    for i in range(arr.shape[0]):
-        checked[i] = _invertible(arr[i], f"model[{i}]")
-    return checked
+    stack = np.array(arr, dtype=np.float64)
+    finite = np.isfinite(stack)
+    if not finite.all():
+        i, r, c = np.argwhere(~finite)[0]
+        raise InputError(f"model[{i}] must be finite; model[{i}][{r}, {c}] is "
+                         f"{stack[i, r, c]}")
+    return transforms.check_invertible_stack(stack, "model")
 
 
 def _invertible(m, name):
@@ -407,8 +423,8 @@ class _DrawState:
         if mv.ndim == 2:
             self.nmat = transforms.normal_matrix(mv) if lit else np.eye(3)
         else:
-            self.nmat = (np.stack([transforms.normal_matrix(m) for m in mv]) if lit
-                         else np.zeros((mv.shape[0], 3, 3)) + np.eye(3))
+            self.nmat = (transforms.inverse_transposes(mv[:, :3, :3], "view @ model") if lit
+                         else np.zeros((mv.shape[0], 3, 3)))
         self.guard = guard_band(self.width, self.height)
         self.threads = pipe.threads or default_threads()
         self.chunks = 4 * self.threads
@@ -463,7 +479,7 @@ class _DrawState:
             kept = None                             # another material, at a reused id
         if kept is None:
             self.material = material.packed()
-            self.lights, self.ambient = pipe.eye_lights()
+            self.lights, self.ambient = pipe._packed_lights()
             self.light_model = np.array([*self.ambient[:3], 1.0 if self.two_sided else 0.0])
             self.lambert_rest = None
             self.variant, self.dir_lights, self.rgba = self.shade_variant()
@@ -491,21 +507,16 @@ class _DrawState:
         # dragon: 44 -> 39 bytes a triangle beyond the mesh); the shading renormalizes
         self.eye_normals = self._buffer("eye_normals", (n if use_normals else 0, 3),
                                         np.float32)
-        if self.mesh.instances == 1:
+        if self.mvp.ndim == 2:
             self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp, self.mv, self.guard,
                      self.width, self.height, normals, self.nmat, self.clip, self.screen,
                      self.win_z, self.eye, self.eye_normals, self.chunks,
                      items=(n, _MIN_VERTICES))
         else:                           # copy i's vertices, by its matrices, into its rows
-            m = self.mesh.vertices.shape[0]
-            for i in range(self.mesh.instances):
-                rows = slice(i * m, (i + 1) * m)
-                self.run(parallel.vertex_stage, self.mesh.vertices, self.mvp[i], self.mv[i],
-                         self.guard, self.width, self.height, normals, self.nmat[i],
-                         self.clip[rows], self.screen[rows], self.win_z[rows],
-                         self.eye[rows] if use_eye else self.eye,
-                         self.eye_normals[rows] if use_normals else self.eye_normals,
-                         self.chunks, items=(m, _MIN_VERTICES))
+            self.run(parallel.copies_vertex_stage, self.mesh.vertices, self.mvp, self.mv,
+                     self.guard, self.width, self.height, normals, self.nmat, self.clip,
+                     self.screen, self.win_z, self.eye, self.eye_normals,
+                     items=(n, max(_MIN_VERTICES, self.mesh.vertices.shape[0])))
         self.colors = (self.mesh.colors if self.mesh.colors is not None
                        else np.zeros((0, 4), np.float32))
         self.vertex_rgba = np.zeros((0, 4))

@@ -151,17 +151,28 @@ def _relative_determinant(a):
 def _equilibrated_determinant(shape, data):
     """``_relative_determinant`` of the float64 matrix of ``shape`` whose bytes are
     ``data``."""
-    a = np.frombuffer(data, np.float64).reshape(shape).copy()
-    cols = np.max(np.abs(a), axis=0)
-    if not np.all(cols > 0):
-        return 0.0
-    a /= cols
-    rows = np.max(np.abs(a), axis=1)
-    if not np.all(rows > 0):
-        return 0.0
-    a /= rows[:, None]
-    a /= np.sqrt(np.einsum("ij,ij->i", a, a))[:, None]     # entries <= 1: no overflow
-    return abs(float(np.linalg.det(a)))
+    a = np.frombuffer(data, np.float64).reshape((1,) + shape)
+    return float(_relative_determinants(a)[0])
+
+
+def _relative_determinants(a):
+    """``_relative_determinant`` of each matrix of a finite (N, n, n) stack, at once."""
+    a = np.array(a, dtype=np.float64)
+    cols = np.max(np.abs(a), axis=1, keepdims=True)         # (N, 1, n)
+    usable = np.all(cols > 0, axis=(1, 2))                  # else 0: a zero column or row
+    a /= np.where(cols > 0, cols, 1.0)
+    rows = np.max(np.abs(a), axis=2, keepdims=True)         # (N, n, 1)
+    usable &= np.all(rows > 0, axis=(1, 2))
+    a /= np.where(rows > 0, rows, 1.0)
+    with np.errstate(invalid="ignore", divide="ignore"):   # the zero rows of unusable ones
+        a /= np.sqrt(np.einsum("kij,kij->ki", a, a))[:, :, None]   # entries <= 1: no overflow
+        det = np.abs(np.linalg.det(a))
+    return np.where(usable, det, 0.0)
+
+
+def _singular(name, rel, m):
+    return InputError(f"{name} is singular (not invertible: its scale-free determinant is "
+                      f"{rel:.3g}): {np.asarray(m).tolist()}"[:400])
 
 
 def check_invertible(m, name):
@@ -170,9 +181,18 @@ def check_invertible(m, name):
     translation-invariant); return ``m``."""
     rel = _relative_determinant(m)
     if not rel >= _SINGULAR_TOLERANCE:
-        raise InputError(f"{name} is singular (not invertible: its scale-free determinant "
-                         f"is {rel:.3g}): {np.asarray(m).tolist()}"[:400])
+        raise _singular(name, rel, m)
     return m
+
+
+def check_invertible_stack(stack, name):
+    """:func:`check_invertible` for each matrix of a finite (N, n, n) stack at once (the
+    first singular one, ``stack[i]``, is named "``name``[i]"); returns ``stack``."""
+    rel = _relative_determinants(stack)
+    bad = np.flatnonzero(~(rel >= _SINGULAR_TOLERANCE))
+    if bad.size:
+        raise _singular(f"{name}[{bad[0]}]", rel[bad[0]], stack[bad[0]])
+    return stack
 
 
 def transform_points(m, points):
@@ -209,16 +229,25 @@ def _inverse_transpose(data):
     for the last matrices seen (each draw lit per vertex or pixel asks for its model-view
     matrix's; a scene asks for the same ones frame after frame). Never handed out: the
     caller copies it."""
-    a = np.frombuffer(data, np.float64).reshape(3, 3)
-    rel = _equilibrated_determinant((3, 3), data)
-    if not rel >= _SINGULAR_TOLERANCE:
-        raise InputError(f"m is singular (its upper-left 3x3 has scale-free determinant "
-                         f"{rel:.3g}); a normal matrix needs an invertible transform")
+    return inverse_transposes(np.frombuffer(data, np.float64).reshape(1, 3, 3), "m")[0]
+
+
+def inverse_transposes(a, name):
+    """``normal_matrix`` of each matrix of a finite (N, 3, 3) float64 stack, at once; the
+    first that has none is named "``name``" (N = 1) or "``name``[i]"."""
+    rel = _relative_determinants(a)
+    bad = np.flatnonzero(~(rel >= _SINGULAR_TOLERANCE))
+    which = (lambda i: name) if a.shape[0] == 1 else (lambda i: f"{name}[{i}]")
+    if bad.size:
+        raise InputError(f"{which(bad[0])} is singular (its upper-left 3x3 has scale-free "
+                         f"determinant {rel[bad[0]]:.3g}); a normal matrix needs an "
+                         f"invertible transform")
     with np.errstate(over="ignore"):
-        inverse = np.linalg.inv(a).T
-    if not np.isfinite(inverse).all():
-        raise InputError("m's upper-left 3x3 is invertible but its inverse overflows float64 "
-                         "(a scale below about 1e-308)")
+        inverse = np.linalg.inv(a).transpose(0, 2, 1)
+    bad = np.flatnonzero(~np.isfinite(inverse).all(axis=(1, 2)))
+    if bad.size:
+        raise InputError(f"{which(bad[0])}'s upper-left 3x3 is invertible but its inverse "
+                         f"overflows float64 (a scale below about 1e-308)")
     return np.ascontiguousarray(inverse)
 
 

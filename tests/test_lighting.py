@@ -556,6 +556,21 @@ def test_checked_arrays_are_read_only_copies():
     assert material.diffuse.tolist() == [0.25, 0.5, 0.75, 1.0]
 
 
+def test_copies_of_lights_and_materials_are_checked_too():
+    # copy, deepcopy and pickle restore the fields through the checks: read-only copies
+    import copy
+    import pickle
+    light = rj.SpotLight((0, 0, 3), (0, 0, -1), cutoff=25.0)
+    material = rj.Material(diffuse=(0.5, 0.25, 0.75), texture=rj.Texture.checker(4, 16))
+    for original in (light, material):
+        for clone in (copy.copy(original), copy.deepcopy(original),
+                      pickle.loads(pickle.dumps(original))):
+            field = "direction" if original is light else "diffuse"
+            assert np.array_equal(getattr(clone, field), getattr(original, field))
+            with pytest.raises(ValueError, match="read-only"):
+                getattr(clone, field)[0] = np.nan
+
+
 def _state_image(state, mesh):
     """One draw of ``mesh`` in ``state``'s lights, view, projection and draw arguments."""
     pipe = rj.Pipeline(40, 30)

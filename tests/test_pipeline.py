@@ -824,5 +824,25 @@ def test_copies_are_checked_each():
         pipe.draw(cube, model=np.zeros((2, 3, 3)))
     with pytest.raises(ValueError, match="model must be a 4x4 matrix"):
         pipe.draw(cube, model=np.eye(3))
+    with pytest.raises(ValueError, match=r"an \(N, 4, 4\) stack of them, got shape \(1, 2"):
+        pipe.draw(cube, model=np.zeros((1, 2, 4, 4)))
+    many = rj.Mesh(np.eye(3), np.zeros((1 << 20, 3), np.int64))   # 2**31 triangles in all
+    with pytest.raises(ValueError, match=r"more than 2\*\*31 - 1"):
+        pipe.draw(many, model=np.broadcast_to(np.eye(4), (1 << 11, 4, 4)))
     assert (pipe.depth == 1).all()                               # refused before drawing
     assert pipe.draw(cube, model=good, shading="unlit") > 0
+
+
+@pytest.mark.parametrize("shading", ["unlit", "gouraud", "phong"])
+def test_a_stack_of_one_is_one_draw(shading):
+    mesh = rj.shapes.sphere(0.6, 12, 6)
+    m = rj.compose(rj.translate(0.2, -0.1, 0), rj.rotate(30, (0, 1, 1)), rj.scale(1, 0.5, 1))
+    images = []
+    for model in (m, m[None]):
+        pipe = rj.Pipeline(48, 36)
+        pipe.lights = [rj.DirectionalLight((0, -1, -1))]
+        passed = pipe.draw(mesh, model=model, shading=shading)
+        images.append((pipe.color.copy(), pipe.depth.copy(), passed))
+    assert images[0][2] > 0 and images[0][2] == images[1][2]
+    assert np.array_equal(images[0][0], images[1][0])
+    assert np.array_equal(images[0][1], images[1][1])

@@ -90,6 +90,29 @@ def vertex_stage(t, n_workers, positions, mvp, mv, guard, width, height, normals
 
 
 @kernel
+def copies_vertex_stage(t, n_workers, positions, mvp, mv, guard, width, height, normals, nmat,
+                        clip, screen, win_z, eye, eye_normals):
+    """``vertex_stage`` for N copies of a mesh of V vertices (a draw with a stack of model
+    matrices): copy i by ``mvp[i]``, ``mv[i]``, ``nmat[i]`` into rows i·V .. i·V + V − 1 of
+    the outputs (N·V rows; ``eye`` / ``eye_normals`` none when not wanted), worker t taking
+    copies t, t + n_workers, ... Writes nothing when an output is too short."""
+    n = positions.shape[0]
+    copies = mvp.shape[0]
+    total = copies * n
+    if clip.shape[0] < total or screen.shape[0] < total or win_z.shape[0] < total:
+        return 0
+    for i in range(t, copies, n_workers):
+        r0 = i * n
+        transform_positions(positions, mvp[i], guard, width, height, clip[r0:r0 + n],
+                            screen[r0:r0 + n], win_z[r0:r0 + n])
+        if eye.shape[0] >= total:
+            transform_eye(positions, mv[i], eye[r0:r0 + n])
+        if normals.shape[0] == n and eye_normals.shape[0] >= total:
+            transform_normals(normals, nmat[i], eye_normals[r0:r0 + n])
+    return 0
+
+
+@kernel
 def lighting_stage(t, n_workers, eye, normals, colors, has_colors, material, lights, ambient,
                    out, n_chunks):
     """Gouraud: lit rgba per vertex, by chunks."""
