@@ -280,3 +280,24 @@ def test_many_small_objects(benchmark, draws):
     benchmark.extra_info["draws"] = len(models) if draws == "100 draws" else 1
     benchmark.extra_info["triangles_per_s"] = merged.n_faces / ms * 1e3
     benchmark.extra_info["coverage"] = round(float((pipe.depth < 1).mean()), 4)
+
+
+def test_draw_overhead(benchmark):
+    """The fixed cost of a draw: 100 draws of one triangle a few pixels across, each at its
+    own place in the 1920x1080 sphere scene (Phong, two threads), so almost all of it is
+    the per-draw set-up (Python, kernel dispatch) and not pixels. ``us_per_draw`` is the
+    median frame over 100."""
+    benchmark.group = "draw overhead"
+    pipe = sphere_pipe()
+    tri = rj.Mesh([[0, 0, 0], [0.01, 0, 0], [0, 0.01, 0]], [[0, 1, 2]],
+                  normals=[[0, 0, 1]] * 3)
+    models = [rj.translate(x, y, 0.0) for x in np.linspace(-1.8, 1.8, 10)
+              for y in np.linspace(-0.95, 0.95, 10)]
+
+    def frame():
+        for model in models:
+            pipe.draw(tri, model=model, shading="phong")
+    frame()
+    assert (pipe.depth < 1).sum() >= len(models)        # every triangle reached pixels
+    benchmark.pedantic(frame, setup=pipe.clear, rounds=30, iterations=1)
+    benchmark.extra_info["us_per_draw"] = round(benchmark.stats.stats.median * 1e4, 1)

@@ -245,3 +245,27 @@ def test_mesh_lights_are_checked(tmp_path):
     path = write(tmp_path, MINIMAL + '[[mesh]]\nshape = "cube"\nlights = 3\n')
     with pytest.raises(SceneError, match=r"mesh\[0\]\.lights"):
         render_scene(path)
+
+
+def test_mesh_copies_equal_one_mesh_entry_each(tmp_path):
+    # copies = [...] draws the mesh once per copy (one draw, a stack of model matrices),
+    # each placed by its own translate / rotate / scale (after the mesh's, here none): the
+    # same image as one [[mesh]] entry per copy, wireframes included
+    mesh = ('shape = "torus"\nmaterial = { diffuse = "#3a7bd5" }\n'
+            'wireframe = "#ffffff"\n')
+    copies = [("[-1.2, 0.4, 0.0]", "[[30.0, 0.0, 0.0, 1.0]]", "0.8"),
+              ("[0.0, -0.3, 0.5]", "[]", "[1.0, 0.6, 1.0]"),
+              ("[1.1, 0.2, -0.5]", "[[45.0, 0.0, 1.0, 0.0], [70.0, 1.0, 0.0, 0.0]]", "0.5")]
+    scene = ('[canvas]\nwidth = 160\nheight = 90\n[camera]\neye = [0, 1, 4]\n'
+             '[[light]]\ntype = "directional"\n')
+    one = scene + "[[mesh]]\n" + mesh + "copies = [\n" + "".join(
+        f"  {{ translate = {t}, rotate = {r}, scale = {s} }},\n" for t, r, s in copies) + "]\n"
+    separate = scene + "".join(f"[[mesh]]\n{mesh}translate = {t}\nrotate = {r}\nscale = {s}\n"
+                               for t, r, s in copies)
+    a = render_scene(write(tmp_path, one, "one.toml"))
+    b = render_scene(write(tmp_path, separate, "separate.toml"))
+    assert (a != a[0, 0]).any(axis=2).mean() > 0.05            # the copies are drawn
+    assert np.array_equal(a, b)
+    bad = scene + "[[mesh]]\n" + mesh + 'copies = [{ translate = [1, 2] }]\n'
+    with pytest.raises(SceneError, match=r"mesh\[0\]\.copies\[0\]\.translate"):
+        render_scene(write(tmp_path, bad, "bad.toml"))

@@ -321,7 +321,13 @@ MESH_KEYS = {
     "uv_scale": (lambda v, w: _fixed(v, w, 2, _positive, "[su, sv] numbers > 0"), [1.0, 1.0]),
     "blend": (_choice("none", "over", "premultiplied", "add", "multiply"), "none"),
     "depth_write": (_boolean, True), "alpha_test": (_unit_number, None),
-    "lights": (_list_of_tables, None),
+    "lights": (_list_of_tables, None), "copies": (_list_of_tables, None),
+}
+
+# one copy of a mesh (its "copies" list): placed by these, after the mesh's own placement
+COPY_KEYS = {
+    "translate": (_vector3, [0.0, 0.0, 0.0]), "rotate": (_rotations, []),
+    "scale": (_scale, [1.0, 1.0, 1.0]),
 }
 
 
@@ -424,6 +430,9 @@ def _check_mesh(table, where, base_dir):
     if entry["lights"] is not None:
         entry["lights"] = [_check_kind(light, LIGHT_KEYS, f"{where}.lights[{i}]")
                            for i, light in enumerate(entry["lights"])]
+    if entry["copies"] is not None:
+        entry["copies"] = [_check_table(copy, COPY_KEYS, f"{where}.copies[{i}]")
+                           for i, copy in enumerate(entry["copies"])]
     entry["where"] = where
     return entry
 
@@ -569,13 +578,14 @@ def _draw_mesh(pipe, entry, shading=None):
     parts = _parts_of(entry)
     lo = np.min([mesh.bounds()[0] for mesh, _ in parts if mesh.n_vertices] or [np.zeros(3)], 0)
     hi = np.max([mesh.bounds()[1] for mesh, _ in parts if mesh.n_vertices] or [np.zeros(3)], 0)
-    model = transforms.translate(entry["translate"])
-    for angle, *axis in entry["rotate"]:
-        model = model @ transforms.rotate(angle, axis)
-    model = model @ transforms.scale(entry["scale"])
+    model = _placement(entry)
     if entry["fit"] is not None:
         size = float(np.max(hi - lo)) or 1.0
         model = model @ transforms.scale(entry["fit"] / size) @ transforms.translate(-(lo + hi) / 2)
+    models = [model]
+    if entry["copies"] is not None:            # one draw of all copies (a stack of matrices)
+        models = [_placement(copy) @ model for copy in entry["copies"]]
+        model = np.array(models).reshape(-1, 4, 4)
     pipe.cull = entry["cull"]
     # opaque parts first, then (an OBJ's) see-through ones blended over them
     order = sorted(parts, key=lambda part: _opacity(part[1]) < 1.0)
@@ -588,7 +598,16 @@ def _draw_mesh(pipe, entry, shading=None):
                   alpha_test=entry["alpha_test"])
     if entry["wireframe"] is not None:
         for mesh, _ in parts:
-            pipe.draw_wireframe(mesh, _channels(entry["wireframe"], 4), model=model)
+            for placed in models:
+                pipe.draw_wireframe(mesh, _channels(entry["wireframe"], 4), model=placed)
+
+
+def _placement(table):
+    """A mesh's or a copy's model matrix: translate · rotate[0] · rotate[1] · … · scale."""
+    model = transforms.translate(table["translate"])
+    for angle, *axis in table["rotate"]:
+        model = model @ transforms.rotate(angle, axis)
+    return model @ transforms.scale(table["scale"])
 
 
 def _opacity(material):
