@@ -360,7 +360,7 @@ def _model_matrices(model):
     stack of them, all checked at once (the first bad one named ``model[i]``)."""
     arr = v.numeric_array(model, "model")
     if arr.ndim < 3:
-        return _invertible(model, "model")
+        return _invertible(arr, "model")
     if arr.ndim > 3 or arr.shape[1:] != (4, 4):
         raise InputError(f"model must be a 4x4 matrix or an (N, 4, 4) stack of them, got "
                          f"shape {arr.shape}")
