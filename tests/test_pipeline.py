@@ -197,6 +197,29 @@ def test_small_triangles_match_the_2d_rule_exactly():
     assert covering <= pipe.stats["triangles"] < n      # some were dropped, none that covers
 
 
+@pytest.mark.parametrize("cull,front", [("none", "ccw"), ("back", "ccw"), ("front", "cw")])
+def test_groups_of_mostly_tiny_triangles_match_reference(cull, front):
+    # Setup takes faces 64 at a time. After 64 that kept at most half their faces it first
+    # tests the next 64's pixel boxes alone, and sets up only the faces whose box holds a
+    # pixel centre (and those to clip), moved down to the first lanes. Here, in random
+    # order: triangles within a pixel (most hold no centre), larger ones, and ones that
+    # cross the far plane or the camera plane (clipped), so groups go both ways.
+    rng = np.random.default_rng(41)
+    pipe = perspective_pipe()
+    n = 1500
+    tiny = rng.random(n) < np.linspace(0.2, 1.0, n)  # from 1 in 5 to all: both ways
+    centre = rng.uniform([-2.5, -1.8, -6], [2.5, 1.8, -5], (n, 1, 3))
+    centre[tiny, :, 2] += 1.5                        # in front of the larger ones
+    spread = np.where(tiny, 0.05, 0.4)               # a pixel is about 0.12 across at z = -4
+    tris = centre + rng.uniform(-1, 1, (n, 3, 3)) * spread[:, None, None]
+    crossing = ~tiny & (rng.random(n) < 0.3)         # clipped: most at the far plane,
+    tris[crossing, 0, 2] = np.where(rng.random(n) < 0.1, 2.0, -30.0)[crossing]  # some near
+    got = check_against_reference(pipe, tris, cull=cull, front_face=front)
+    owners = np.unique(got[got >= 0])
+    assert tiny[owners].sum() >= 10 and (~tiny[owners]).sum() >= 100
+    assert crossing[owners].sum() >= 5
+
+
 def test_watertight_grid_covers_every_pixel_once():
     # 200x200 quads (80k triangles) exactly covering the view: with depth "always" every
     # fragment passes, so W·H fragments and no empty pixel means exactly one hit per pixel

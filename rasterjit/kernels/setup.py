@@ -28,12 +28,17 @@ triangle that survives rejection, culling, the empty-box test and the small-prim
 triangles with a non-empty box still cover no centre — 935k of the 4M sphere's 2.6M, 1.67M
 of the 14M dragon's 2.64M) takes the chunk's next free slot, so rejected triangles leave no holes
 for binning and rasterization to skip. The faces go through in lanes of ``SETUP_LANES``
-(below): gathered, set up in one vectorized loop, then written out. The band counts of the
-binning stage are added on the way. A face that needs clipping takes a slot marked -2
-(``rec_box[k, 2]`` = its face within the batch) and its pieces are counted; only when there
-are any does a second pass (``setup_clipped``) clip those faces again and write their fans,
-compacted too, into slots after the faces. Binning expands a -2 slot into its pieces where
-it stands, so the records are visited in submission order whatever the chunking.
+(below): gathered, set up in one vectorized loop, then written out. After lanes that kept
+at most half their faces, the next lanes' pixel boxes are tested first, alone (a shorter
+vectorized loop), and when at most half of them hold a pixel centre only those faces (and
+faces to clip) are moved down the lanes and set up: in a mesh of many triangles per pixel
+most boxes hold none (11.3M of the 14M dragon's faces; its setup 184 -> 147 ms), and a
+dense mesh seldom pays for the test. The band counts of the binning stage are added on the
+way. A face that needs clipping takes a slot marked -2 (``rec_box[k, 2]`` = its face
+within the batch) and its pieces are counted; only when there are any does a second pass
+(``setup_clipped``) clip those faces again and write their fans, compacted too, into slots
+after the faces. Binning expands a -2 slot into its pieces where it stands, so the records
+are visited in submission order whatever the chunking.
 """
 import math
 
@@ -66,12 +71,13 @@ def window_point(x, y, z, w, width, height):
 # (``X0``..``Y2``, ``Z0``..``Z2``), ``setup_lanes`` computes every triangle's record in one
 # branch-free loop that LLVM vectorizes, and ``store_lane`` writes them out in order. The
 # scalar version (one triangle at a time, a branch per outcome) took 26 ns a face on the 4M
-# sphere, 37 ns with the small-primitive test.
+# sphere, 37 ns with the small-primitive test. ``ORDER``: the face (within the lanes) each
+# lane holds once faces are moved down; ``TAKEN``: the lanes that take a record slot.
 SETUP_LANES = 64
-LANE_ROWS = 14          # where each row starts in the flat lane arrays: constant offsets, so
+LANE_ROWS = 15          # where each row starts in the flat lane arrays: constant offsets, so
 LANE_FLOAT_ROWS = 6     # LLVM sees that the rows do not overlap and vectorizes
-X0, Y0, X1, Y1, X2, Y2, C0, C1, R0, R1, KEEP, MASK, CODES, ORDER = range(0, 14 * SETUP_LANES,
-                                                                        SETUP_LANES)
+(X0, Y0, X1, Y1, X2, Y2, C0, C1, R0, R1, KEEP, MASK, CODES, ORDER,
+ TAKEN) = range(0, LANE_ROWS * SETUP_LANES, SETUP_LANES)
 Z0, Z1, Z2, ZA, ZX, ZY = range(0, 6 * SETUP_LANES, SETUP_LANES)
 
 
@@ -87,6 +93,14 @@ def corner_values(xi, yi, xj, yj, px, py, right_on, down_on):
     right = (a << SUBPIXEL_BITS) & right_on          # a·SUBPIXEL: shifts, not products
     down = (b << SUBPIXEL_BITS) & down_on
     return e00, e00 + right, e00 + down, e00 + right + down
+
+
+@kernel
+def pixel_span(v0, v1, v2, size):
+    """The pixel centres (columns, or rows) in 0..size-1 that the snapped coordinates
+    v0, v1, v2 (1/256 pixel) span: (first, last), first > last when there are none."""
+    first = max(0, -((HALF - min(v0, v1, v2)) >> SUBPIXEL_BITS))   # ceil((min − 128)/256)
+    return first, min(size - 1, (max(v0, v1, v2) - HALF) >> SUBPIXEL_BITS)
 
 
 @inline_kernel
@@ -113,10 +127,8 @@ def setup_lanes(lanes_i, lanes_f, n, width, height, cull_back, cull_front, flip)
         # area2 > 0 is counter-clockwise in OpenGL's y-up window coordinates
         front = np.int64(area2 > 0) ^ flip
         culled = ((1 - front) & cull_back) | (front & cull_front)
-        c0 = max(0, -((HALF - min(x0, x1, x2)) >> SUBPIXEL_BITS))   # ceil((min − 128)/256)
-        c1 = min(width - 1, (max(x0, x1, x2) - HALF) >> SUBPIXEL_BITS)
-        r0 = max(0, -((HALF - min(y0, y1, y2)) >> SUBPIXEL_BITS))
-        r1 = min(height - 1, (max(y0, y1, y2) - HALF) >> SUBPIXEL_BITS)
+        c0, c1 = pixel_span(x0, x1, x2, width)
+        r0, r1 = pixel_span(y0, y1, y2, height)
         swap = area2 < 0
         xa = x2 if swap else x1
         x2 = x1 if swap else x2
@@ -235,6 +247,7 @@ def setup_faces(faces, f0, f1, base, clip, screen, win_z, guard, width, height, 
     pieces = 0
     kept = 0
     k = f0
+    box_first = True
     for g in range(f0, f1, n_lanes):
         n = min(n_lanes, f1 - g)
         for j in range(n):
@@ -255,29 +268,60 @@ def setup_faces(faces, f0, f1, base, clip, screen, win_z, guard, width, height, 
             c2 = screen[i2, 2]
             # bit 6 on: all three outside one plane; bits 0-5: the planes to clip against
             lanes_i[CODES + j] = (np.int64((c0 & c1 & c2) != 0) << 6) | ((c0 | c1 | c2) & 63)
-        setup_lanes(lanes_i, lanes_f, n, width, height, cull_back, cull_front, flip)
+        # first, when the last lanes kept at most half their faces, the pixel box alone
+        # (vectorized): a face inside the clip volume whose box holds no pixel centre need
+        # not be set up (most faces of a mesh of many triangles per pixel: 11.3M of the
+        # 14M dragon's); faces to clip go on
+        n_box = n
+        if box_first:
+            n_box = 0
+            for j in range(min(n, SETUP_LANES)):
+                c0, c1 = pixel_span(lanes_i[X0 + j], lanes_i[X1 + j], lanes_i[X2 + j], width)
+                r0, r1 = pixel_span(lanes_i[Y0 + j], lanes_i[Y1 + j], lanes_i[Y2 + j],
+                                    height)
+                code = lanes_i[CODES + j]
+                box = (((code == 0) & (c0 <= c1) & (r0 <= r1)) | ((code != 0) & (code < 64)))
+                lanes_i[KEEP + j] = box
+                n_box += box
+        moved = 2 * n_box <= n
+        if moved:                # few go on: those, in order, moved down to lanes 0, 1, ...
+            n_box = 0
+            for j in range(n):
+                lanes_i[ORDER + n_box] = j
+                n_box += lanes_i[KEEP + j]
+            for e in range(n_box):
+                j = lanes_i[ORDER + e]
+                for row in range(X0, Y2 + 1, SETUP_LANES):
+                    lanes_i[row + e] = lanes_i[row + j]
+                lanes_i[CODES + e] = lanes_i[CODES + j]
+                for row in range(Z0, Z2 + 1, SETUP_LANES):
+                    lanes_f[row + e] = lanes_f[row + j]
+        else:                    # most go on: all are set up where they are (the setup
+            n_box = n            # rejects the others again)
+        setup_lanes(lanes_i, lanes_f, n_box, width, height, cull_back, cull_front, flip)
         # the lanes that take a slot, in order (branch-free): kept triangles and faces to
-        # clip; the others cost nothing more (most faces of a mesh of many triangles per
-        # pixel: the 14M dragon keeps 1 in 14)
+        # clip; the others cost nothing more
         n_taken = 0
-        for j in range(n):
-            code = lanes_i[CODES + j]
-            lanes_i[ORDER + n_taken] = j
-            n_taken += ((code == 0) & (lanes_i[KEEP + j] != 0)) | ((code != 0) & (code < 64))
-        for e in range(n_taken):
-            j = lanes_i[ORDER + e]
-            if lanes_i[CODES + j] == 0:
-                kept += store_lane(j, lanes_i, lanes_f, base + g + j, k, rec_face, rec_fx,
+        for e in range(n_box):
+            code = lanes_i[CODES + e]
+            lanes_i[TAKEN + n_taken] = e
+            n_taken += ((code == 0) & (lanes_i[KEEP + e] != 0)) | ((code != 0) & (code < 64))
+        box_first = 2 * n_taken <= n
+        for q in range(n_taken):
+            e = lanes_i[TAKEN + q]
+            face = g + (lanes_i[ORDER + e] if moved else e)
+            if lanes_i[CODES + e] == 0:
+                kept += store_lane(e, lanes_i, lanes_f, base + face, k, rec_face, rec_fx,
                                    rec_fy, rec_z, rec_box, rec_mask, counts)
                 k += 1
             else:
-                code = lanes_i[CODES + j]
-                n_poly = clipped_polygon(faces, g + j, clip, guard, code, poly, scratch)
+                code = lanes_i[CODES + e]
+                n_poly = clipped_polygon(faces, face, clip, guard, code, poly, scratch)
                 if n_poly >= 3:
                     rec_face[k] = CLIPPED
                     rec_box[k, 0] = 0
                     rec_box[k, 1] = 0
-                    rec_box[k, 2] = g + j
+                    rec_box[k, 2] = face
                     k += 1
                     pieces += n_poly - 2
     return k - f0, kept, pieces
