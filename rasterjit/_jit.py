@@ -3,7 +3,8 @@
 Every kernel in ``rasterjit.kernels`` is decorated with :func:`kernel` (serial),
 :func:`inline_kernel` (small per-pixel helpers) or :func:`fragment_kernel` (serial, without
 reference counting). Nothing else in the package calls ``numba.njit`` directly, so the
-flags below are the whole story:
+flags below are the whole story. :func:`prefetch` is the one hint kernels may give the
+CPU beyond plain code (C's ``__builtin_prefetch``).
 
 * ``cache=True``: compiled machine code is kept on disk next to the module, so a
   second process pays only the load, not the compile.
@@ -27,7 +28,10 @@ import os
 import threading
 
 import numba
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from .errors import InputError
 
@@ -253,3 +257,33 @@ def run_workers(worker, n_workers, *args):
             raise error
         results.append(result)
     return results
+
+
+@intrinsic
+def prefetch(typingctx, arr, row):
+    """``prefetch(arr, i)`` in a kernel: a hint that row ``i`` of ``arr`` (its first
+    element) will be read soon, so the CPU starts loading its cache line now (LLVM's
+    ``llvm.prefetch``: a read, kept in all cache levels), like C's ``__builtin_prefetch``.
+    For loads the CPU cannot start early by itself: addresses that come from other loads,
+    which a loop's work would otherwise wait on one after another. It changes no result
+    and never faults; ``i`` should be a row of ``arr`` (the address is not checked)."""
+    if not isinstance(arr, types.Array) or not isinstance(row, types.Integer):
+        return None
+
+    def codegen(context, builder, signature, args):
+        aryty, rowty = signature.args
+        ary = context.make_array(aryty)(context, builder, args[0])
+        zero = context.get_constant(types.intp, 0)
+        inds = [context.cast(builder, args[1], rowty, types.intp)] + [zero] * (aryty.ndim - 1)
+        ptr = cgutils.get_item_pointer2(context, builder, data=ary.data,
+                                        shape=cgutils.unpack_tuple(builder, ary.shape),
+                                        strides=cgutils.unpack_tuple(builder, ary.strides),
+                                        layout=aryty.layout, inds=inds, wraparound=False)
+        byte_ptr = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fnty = ir.FunctionType(ir.VoidType(), [byte_ptr, i32, i32, i32])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.prefetch.p0")
+        builder.call(fn, [builder.bitcast(ptr, byte_ptr), i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return types.void(arr, row), codegen

@@ -25,7 +25,7 @@ texture's colour at its pixel.
 
 from .._jit import fragment_kernel, inline_kernel
 from .shade import (FLAT, GOURAUD, PHONG, base_colors, face_attribute_planes, face_flat_color,
-                    phong_point, row_runs)
+                    phong_point, prefetch_runs, row_runs)
 from .texture import SPAN, sample_span
 
 TEXTURE_MODES = ("modulate", "replace")
@@ -128,7 +128,9 @@ def shade_rows_general(row_min, row_max, col_min, col_max, ids, width, height, m
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
-        for j in range(row_runs(row_ids, col_min, col_max, starts)):
+        n_row = row_runs(row_ids, col_min, col_max, starts)
+        prefetch_runs(row_ids, starts, n_row, faces, clip, eye)
+        for j in range(n_row):
             c, end = starts[j], starts[j + 1]
             f = row_ids[c]
             if f >= 0:

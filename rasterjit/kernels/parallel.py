@@ -337,9 +337,6 @@ def shade_stage_directional(t, n_workers, ids, spans, width, height, faces, clip
     lit = np.empty((3, width + LANES), color.dtype)
     columns = np.empty(width, np.int64)
     starts = np.empty(width + 1, np.int64)
-    todo = np.empty(width, np.int64)
-    sclip = np.empty((3 * width, 4))
-    snorm = np.empty((3 * width, 3), normals.dtype)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         c0, c1 = spans[band, 0], spans[band, 1]
         if c0 > c1:
@@ -349,7 +346,7 @@ def shade_stage_directional(t, n_workers, ids, spans, width, height, faces, clip
         shade_rows_directional(row_min, row_max, c0, c1, ids, width,
                                height, faces, clip, normals, ray, eye, dir_lights, rgba_const,
                                shininess, whole, color, runs, planes, attr, lit, columns,
-                               starts, todo, sclip, snorm)
+                               starts)
     return 0
 
 

@@ -30,7 +30,7 @@ import math
 
 import numpy as np
 
-from .._jit import fragment_kernel, inline_kernel, kernel
+from .._jit import fragment_kernel, inline_kernel, kernel, prefetch
 from .texture import SPAN, sample_span
 
 UNLIT = 0
@@ -684,80 +684,63 @@ ATTR_ROWS = 9       # per gathered pixel: normal, weight sum, position (eye vers
 
 
 @inline_kernel
-def previous_run(f, c, prev_runs, n_prev, k):
-    """Face ``f``'s run from column ``c`` among the previous row's runs (``prev_runs``: face
-    and end column of ``n_prev`` runs): a face spans a few rows, so it is looked for in the
-    next RUN_WINDOW of them that end after ``c``, from run ``k`` on. Returns (its index, or
-    -1 when not there; where the next run's search starts)."""
+def prefetch_runs(row_ids, starts, n_runs, faces, a, b):
+    """Prefetch rows ``a[i]`` and ``b[i]`` (per-vertex arrays) of the vertices of the faces
+    of a row's ``n_runs`` runs (``row_runs``; a run of id -1 prefetches face 0's). A run's
+    set-up loads its id, then the face, then its vertices, one after another, and while it
+    also computes and lights the run the CPU cannot get ahead to the next runs' loads; in
+    this short loop the cache misses of many runs overlap. The 14M dragon's visible faces
+    are a pixel each and far apart in memory: its Phong shading took 56-60 ms on two
+    threads, 29-32 ms with this (the 871k dragon's 17.4-17.6 -> 12.6-13.0 ms)."""
+    use_a = a.shape[0] > 0                              # not for an array without rows
+    use_b = b.shape[0] > 0
+    for j in range(n_runs):
+        f = np.uint64(max(row_ids[starts[j]], 0))      # unsigned: no negative-index checks
+        for v in range(3):
+            i = np.uint64(faces[f, v])
+            if use_a:
+                prefetch(a, i)
+            if use_b:
+                prefetch(b, i)
+
+
+@inline_kernel
+def run_planes(faces, clip, normals, eye, f, out):
+    """The attribute planes of face ``f`` into ``out`` (N_PLANES,): ``face_planes3`` of the
+    normals [0:12] and, unless ``eye`` is None, of the eye-space positions [12:21] (their
+    weight-sum plane is the normals')."""
+    i0, i1, i2 = faces[f, 0], faces[f, 1], faces[f, 2]
+    weights = face_adjugate(clip, i0, i1, i2)
+    n3 = face_planes3(weights, normals, i0, i1, i2)
+    for m in range(12):
+        out[m] = n3[m]
+    if eye is not None:
+        e3 = face_planes3(weights, eye, i0, i1, i2)
+        for m in range(9):
+            out[12 + m] = e3[m]
+
+
+@inline_kernel
+def cached_planes(faces, clip, normals, eye, f, c, prev_runs, n_prev, k, prev_planes,
+                  out):
+    """``run_planes`` of face ``f`` for its run from column ``c`` into ``out``. A face spans
+    a few rows, so it is first looked for among the previous row's runs (``prev_runs``:
+    face and end column of ``n_prev`` runs, ``prev_planes`` theirs): the next RUN_WINDOW
+    of them that end after ``c``, from run ``k`` on. Found, its planes are copied: the
+    same numbers (bit-identical) without the 18 vertex loads. Returns where the next run's
+    search starts."""
     while k < n_prev and prev_runs[1, np.uint64(k)] <= c:
         k += 1
     stop = min(k + RUN_WINDOW, n_prev)
     j = k
     while j < stop and prev_runs[0, np.uint64(j)] != f:
         j += 1
-    return (j if j < stop else -1), k
-
-
-@inline_kernel
-def stage_runs(row_ids, starts, n_runs, faces, clip, normals, prev_runs, n_prev,
-               prev_planes, this, planes, n_planes, todo, sclip, snorm):
-    """Part one of the planes of a row's runs (``row_runs``: ``n_runs`` of them, ``starts``).
-    The i-th run of a face (not of id -1) gets its face and end column in ``this[:, i]``
-    and its planes into ``planes[i]`` (``n_planes`` of them), copied from ``prev_planes``
-    when its face is among the previous row's runs (``previous_run``: the same numbers,
-    bit-identical, without the set-up). The faces of the other runs are to set up
-    (``run_planes``): the u-th (u = 0, 1, ...) is listed as ``todo[u]`` = i, and its
-    vertices are copied into rows 3u .. 3u + 2 of ``sclip`` (clip x, y, w in columns 0, 1,
-    3) and ``snorm`` (the normals). Returns how many there are.
-
-    Within a run, the id, the face and its vertices are loaded one after another, and the
-    CPU cannot get ahead to the next runs' loads while it also sets up and lights the run;
-    in this short loop the cache misses of many runs overlap. The 14M dragon's visible
-    faces are a pixel each and far apart in memory: its shading took 48-57 ms on two
-    threads, 24-38 ms with this."""
-    k = 0
-    i = 0
-    u = 0
-    for j in range(n_runs):
-        c = starts[j]
-        f = row_ids[c]
-        if f >= 0:
-            at, k = previous_run(f, c, prev_runs, n_prev, k)
-            if at >= 0:
-                for m in range(n_planes):
-                    planes[np.uint64(i), m] = prev_planes[np.uint64(at), m]
-            else:
-                todo[u] = i
-                for v in range(3):
-                    vi = np.uint64(faces[f, v])     # unsigned: no negative-index fix-ups
-                    s = np.uint64(3 * u + v)
-                    sclip[s, 0] = clip[vi, 0]
-                    sclip[s, 1] = clip[vi, 1]
-                    sclip[s, 3] = clip[vi, 3]
-                    snorm[s, 0] = normals[vi, 0]
-                    snorm[s, 1] = normals[vi, 1]
-                    snorm[s, 2] = normals[vi, 2]
-                u += 1
-            this[0, np.uint64(i)] = f
-            this[1, np.uint64(i)] = starts[j + 1]
-            i += 1
-    return u
-
-
-@inline_kernel
-def run_planes(faces, sclip, snorm, eye, f, s, out):
-    """The attribute planes of face ``f`` into ``out`` (N_PLANES,): ``face_planes3`` of the
-    normals [0:12] and, unless ``eye`` is None, of the eye-space positions [12:21] (their
-    weight-sum plane is the normals'); its clip coordinates and normals are rows s .. s + 2
-    of ``sclip``, ``snorm`` (``stage_runs``)."""
-    weights = face_adjugate(sclip, s, s + 1, s + 2)
-    n3 = face_planes3(weights, snorm, s, s + 1, s + 2)
-    for m in range(12):
-        out[m] = n3[m]
-    if eye is not None:
-        e3 = face_planes3(weights, eye, faces[f, 0], faces[f, 1], faces[f, 2])
-        for m in range(9):
-            out[12 + m] = e3[m]
+    if j < stop:
+        for m in range(12 if eye is None else N_PLANES):
+            out[m] = prev_planes[np.uint64(j), m]
+    else:
+        run_planes(faces, clip, normals, eye, f, out)
+    return k
 
 
 @inline_kernel
@@ -860,7 +843,7 @@ def gathered_specular(attr, n, dir_lights, shininess, whole, lit):
 @fragment_kernel
 def shade_rows_directional(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
                            normals, ray, eye, dir_lights, rgba, shininess, whole, color, runs,
-                           planes, attr, lit, columns, starts, todo, sclip, snorm):
+                           planes, attr, lit, columns, starts):
     """One-sided Phong shading with only directional lights and material colours (OpenGL
     2.1 §2.14.1), rows ``row_min..row_max``, columns ``col_min..col_max``:
     ``rgba[:3] + Σ max(n·l, 0)·Kd·I`` with the interpolated normal renormalized, plus, when
@@ -876,7 +859,7 @@ def shade_rows_directional(row_min, row_max, col_min, col_max, ids, width, heigh
     ``rgba`` (4,) the emission + ambient term and the alpha; ``shininess`` the exponent,
     ``whole`` it as an integer when it is one below 256 (else −1).
 
-    Each run of one face's pixels in a row gets its planes (``stage_runs``). A long run
+    Each run of one face's pixels in a row gets its planes (``cached_planes``). A long run
     is lit on its own (``lambert_rows``, ``blinn_run``: vectorized along the run). The
     runs of small triangles are a pixel or two, too short for a vectorized loop, so their
     pixels are gathered (``gather_run``), lit together (``light_gathered``) and copied
@@ -884,9 +867,7 @@ def shade_rows_directional(row_min, row_max, col_min, col_max, ids, width, heigh
     lists of this row and the previous one (face, end column); ``attr`` (ATTR_ROWS,
     width + LANES), ``lit`` (3, width + LANES) of the colour's dtype (so each sum rounds
     as it does in the colour buffer) and ``columns`` (width,) int64, per gathered pixel;
-    ``starts`` (width + 1,) int64, a row's runs (``row_runs``); ``todo`` (width,) int64,
-    ``sclip`` (3·width, 4) and ``snorm`` (3·width, 3) of the normals' dtype, the faces to
-    set up and their vertices (``stage_runs``)."""
+    ``starts`` (width + 1,) int64, a row's runs (``row_runs``)."""
     sx = 2.0 / width
     n_prev = 0
     for r in range(row_min, row_max + 1):
@@ -897,17 +878,18 @@ def shade_rows_directional(row_min, row_max, col_min, col_max, ids, width, heigh
         this = runs[cur]
         n_runs = 0
         gathered = 0
+        k = 0
         n_row = row_runs(row_ids, col_min, col_max, starts)
-        n_todo = stage_runs(row_ids, starts, n_row, faces, clip, normals, runs[1 - cur],
-                            n_prev, planes[1 - cur], this, planes[cur],
-                            12 if eye is None else N_PLANES, todo, sclip, snorm)
-        for u in range(n_todo):                # part two: the set-ups, from the staged
-            i = todo[u]                        # vertices
-            run_planes(faces, sclip, snorm, eye, this[0, i], 3 * u, planes[cur, i])
+        prefetch_runs(row_ids, starts, n_row, faces, clip, normals)
         for j in range(n_row):
             c, end = starts[j], starts[j + 1]
-            if row_ids[c] >= 0:
+            f = row_ids[c]
+            if f >= 0:
                 p = planes[cur, n_runs]
+                k = cached_planes(faces, clip, normals, eye, f, c, runs[1 - cur], n_prev, k,
+                                  planes[1 - cur], p)
+                this[0, n_runs] = f
+                this[1, n_runs] = end
                 if end - c >= LONG_RUN:        # lit now, in ``lit`` (free until the
                     lambert_rows(lit, c, end, sx, yn, p, dir_lights, rgba)   # gathered)
                     if ray is not None or eye is not None:
@@ -954,7 +936,9 @@ def shade_rows_lambert_textured(row_min, row_max, col_min, col_max, ids, width, 
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
-        for j in range(row_runs(row_ids, col_min, col_max, starts)):
+        n_row = row_runs(row_ids, col_min, col_max, starts)
+        prefetch_runs(row_ids, starts, n_row, faces, clip, normals)
+        for j in range(n_row):
             c, end = starts[j], starts[j + 1]
             f = row_ids[c]
             if f >= 0:
@@ -997,7 +981,9 @@ def shade_rows_phong_runs(row_min, row_max, col_min, col_max, ids, width, height
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         row_color = color[4 * r * width:4 * (r + 1) * width]
-        for j in range(row_runs(row_ids, col_min, col_max, starts)):
+        n_row = row_runs(row_ids, col_min, col_max, starts)
+        prefetch_runs(row_ids, starts, n_row, faces, clip, normals)
+        for j in range(n_row):
             c, end = starts[j], starts[j + 1]
             f = row_ids[c]
             if f >= 0:
