@@ -376,6 +376,7 @@ def shade_stage_flat(t, n_workers, ids, spans, width, height, faces, clip, eye, 
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         c0, c1 = spans[band, 0], spans[band, 1]
         if c0 > c1:
@@ -384,7 +385,7 @@ def shade_stage_flat(t, n_workers, ids, spans, width, height, faces, clip, eye, 
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         shade_rows_flat(row_min, row_max, c0, c1, ids, width,
                         height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
-                        material, lights, ambient, color, adj, base, rgba)
+                        material, lights, ambient, color, adj, base, rgba, starts)
     return 0
 
 
@@ -395,6 +396,7 @@ def shade_stage_gouraud(t, n_workers, ids, spans, width, height, faces, clip, ey
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         c0, c1 = spans[band, 0], spans[band, 1]
         if c0 > c1:
@@ -403,7 +405,7 @@ def shade_stage_gouraud(t, n_workers, ids, spans, width, height, faces, clip, ey
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         shade_rows_gouraud(row_min, row_max, c0, c1, ids, width,
                            height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
-                           material, lights, ambient, color, adj, base, rgba)
+                           material, lights, ambient, color, adj, base, rgba, starts)
     return 0
 
 
@@ -414,6 +416,7 @@ def shade_stage_phong(t, n_workers, ids, spans, width, height, faces, clip, eye,
     adj = np.empty((3, 3))
     base = np.empty(4)
     rgba = np.empty(4)
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         c0, c1 = spans[band, 0], spans[band, 1]
         if c0 > c1:
@@ -422,7 +425,7 @@ def shade_stage_phong(t, n_workers, ids, spans, width, height, faces, clip, eye,
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         shade_rows_phong(row_min, row_max, c0, c1, ids, width,
                          height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
-                         material, lights, ambient, color, adj, base, rgba)
+                         material, lights, ambient, color, adj, base, rgba, starts)
     return 0
 
 

@@ -337,11 +337,12 @@ def phong_point(i0, i1, i2, w0, w1, w2, eye, normals, material, lights, ambient,
 @inline_kernel
 def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, faces, clip, eye,
                normals, colors, has_colors, vertex_rgba, material, lights, ambient, color, adj,
-               base, rgba):
+               base, rgba, starts):
     """Colour every pixel of rows ``row_min..row_max``, columns ``col_min..col_max``, whose
     id is a face (>= 0) into the flat (H·W·4) float32 ``color``. Per-face set-up (weights,
-    flat colour) is done once per run of pixels of the same face. ``adj`` (3, 3), ``base``
-    (4,), ``rgba`` (4,) are scratch.
+    flat colour) is done once per run of pixels of the same face; the vertices of a row's
+    faces are prefetched first (``prefetch_runs``). ``adj`` (3, 3), ``base`` (4,), ``rgba``
+    (4,) and ``starts`` (width + 1,) int64 are scratch.
 
     Inlined into one top-level kernel per shading mode (below), where ``mode`` is a
     constant and the branches of the other modes fold away: a mode tested per pixel made
@@ -350,6 +351,14 @@ def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, fac
     last = -1
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
+        row_ids = ids[r * width:(r + 1) * width]
+        n_row = row_runs(row_ids, col_min, col_max, starts)
+        if mode == FLAT:
+            prefetch_runs(row_ids, starts, n_row, faces, clip, eye)
+        elif mode == GOURAUD:
+            prefetch_runs(row_ids, starts, n_row, faces, clip, vertex_rgba)
+        else:
+            prefetch_runs(row_ids, starts, n_row, faces, clip, normals)
         for c in range(col_min, col_max + 1):
             p = r * width + c
             f = ids[p]
@@ -378,31 +387,31 @@ def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, fac
 @fragment_kernel
 def shade_rows_flat(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
                     eye, normals, colors, has_colors, vertex_rgba, material, lights,
-                    ambient, color, adj, base, rgba):
+                    ambient, color, adj, base, rgba, starts):
     """``shade_rows`` for flat shading."""
     shade_rows(row_min, row_max, col_min, col_max, ids, width, height, FLAT, faces, clip,
                eye, normals, colors, has_colors, vertex_rgba, material, lights, ambient, color,
-               adj, base, rgba)
+               adj, base, rgba, starts)
 
 
 @fragment_kernel
 def shade_rows_gouraud(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
                        eye, normals, colors, has_colors, vertex_rgba, material, lights,
-                       ambient, color, adj, base, rgba):
+                       ambient, color, adj, base, rgba, starts):
     """``shade_rows`` for Gouraud shading."""
     shade_rows(row_min, row_max, col_min, col_max, ids, width, height, GOURAUD, faces, clip,
                eye, normals, colors, has_colors, vertex_rgba, material, lights, ambient, color,
-               adj, base, rgba)
+               adj, base, rgba, starts)
 
 
 @fragment_kernel
 def shade_rows_phong(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
                      eye, normals, colors, has_colors, vertex_rgba, material, lights,
-                     ambient, color, adj, base, rgba):
+                     ambient, color, adj, base, rgba, starts):
     """``shade_rows`` for Phong shading."""
     shade_rows(row_min, row_max, col_min, col_max, ids, width, height, PHONG, faces, clip,
                eye, normals, colors, has_colors, vertex_rgba, material, lights, ambient, color,
-               adj, base, rgba)
+               adj, base, rgba, starts)
 
 
 @fragment_kernel
