@@ -39,3 +39,30 @@ def test_stale_stamp_drops_the_kernels_numba_cached_under_numba_cache_dir(tmp_pa
     assert not any(os.path.exists(f) for f in cached)
     with open(os.path.join(folder, "rasterjit-kernels.stamp")) as f:
         assert f.read() != "kernel sources of another version"
+
+
+def test_prefetch_emits_a_prefetch_and_changes_nothing():
+    # _jit.prefetch is a hint: the kernel reads the same values with or without it, and the
+    # machine code holds a prefetch instruction (x86 prefetcht0; on other CPUs its own name)
+    import numpy as np
+    from numba import njit
+
+    from rasterjit._jit import prefetch
+
+    @njit
+    def gather(a, b, rows):
+        total = 0.0
+        for i in rows:
+            prefetch(a, i)
+            prefetch(b, i)
+        for i in rows:
+            total += a[i, 2] + b[i]
+        return total
+
+    rng = np.random.default_rng(3)
+    a = rng.random((1000, 3))
+    b = rng.random(1000).astype(np.float32)
+    rows = rng.integers(0, 1000, 500)
+    assert gather(a, b, rows) == sum(a[i, 2] + np.float64(b[i]) for i in rows)
+    asm = "\n".join(gather.inspect_asm().values()).lower()
+    assert "prefetch" in asm or "prfm" in asm
