@@ -16,7 +16,8 @@ CPU beyond plain code (C's ``__builtin_prefetch``).
 Numba checks a cached kernel against its own source file only, not against the kernels it
 calls in sibling modules, so editing ``clip.py`` would leave ``parallel.py``'s cached code
 stale. :func:`drop_stale_cache` closes that gap: it stamps the cache folder with a hash of
-every kernel source and deletes rasterjit's cached kernels when the hash changes.
+every kernel source and of this file, and deletes rasterjit's cached kernels when the hash
+changes.
 
 Threads: no kernel uses ``prange``. :func:`run_workers` runs one serial worker kernel
 (``kernels/parallel.py``) on each of T threads at once, the caller's and a pool's; the
@@ -82,9 +83,12 @@ def _cache_dirs():
 
 
 def drop_stale_cache():
-    """Delete cached kernels compiled from other kernel sources than the current ones."""
+    """Delete cached kernels compiled from other kernel sources than the current ones, or
+    from another version of this file (its flags, and :func:`prefetch`'s code, are compiled
+    into the kernels too)."""
     digest = hashlib.sha1()
-    for path in sorted(glob.glob(os.path.join(KERNEL_DIR, "*.py"))):
+    sources = sorted(glob.glob(os.path.join(KERNEL_DIR, "*.py"))) + [os.path.abspath(__file__)]
+    for path in sources:
         with open(path, "rb") as f:
             digest.update(f.read())
     stamp = digest.hexdigest()

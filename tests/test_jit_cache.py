@@ -54,7 +54,7 @@ def test_prefetch_emits_a_prefetch_and_changes_nothing():
         total = 0.0
         for i in rows:
             prefetch(a, i)
-            prefetch(b, i)
+            prefetch(b, np.uint64(i))          # as the kernels pass their vertex ids
         for i in rows:
             total += a[i, 2] + b[i]
         return total

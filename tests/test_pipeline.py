@@ -214,10 +214,22 @@ def test_groups_of_mostly_tiny_triangles_match_reference(cull, front):
     tris = centre + rng.uniform(-1, 1, (n, 3, 3)) * spread[:, None, None]
     crossing = ~tiny & (rng.random(n) < 0.3)         # clipped: most at the far plane,
     tris[crossing, 0, 2] = np.where(rng.random(n) < 0.1, 2.0, -30.0)[crossing]  # some near
+    # and, among the last, mostly tiny, faces: stripes across the frame behind the rest,
+    # each vertex far outside the guard band (no window position until clipped) but not
+    # all beyond one plane; every other one wound the other way
+    k = 8
+    stripe = np.zeros(n, bool)
+    stripe[rng.choice(np.arange(n // 2, n), k, replace=False)] = True
+    y = np.linspace(-6, 6, k)
+    ends = [np.c_[np.full(k, -1e6), y], np.c_[np.full(k, 1e6), y], np.c_[np.full(k, 1e6), y + 3]]
+    ends[1][1::2], ends[2][1::2] = ends[2][1::2].copy(), ends[1][1::2].copy()
+    tris[stripe] = np.stack([np.c_[e, np.full(k, -15.0)] for e in ends], axis=1)
+    tiny &= ~stripe
+    crossing &= ~stripe
     got = check_against_reference(pipe, tris, cull=cull, front_face=front)
     owners = np.unique(got[got >= 0])
     assert tiny[owners].sum() >= 10 and (~tiny[owners]).sum() >= 100
-    assert crossing[owners].sum() >= 5
+    assert crossing[owners].sum() >= 5 and stripe[owners].sum() >= 3
 
 
 def test_watertight_grid_covers_every_pixel_once():
