@@ -71,6 +71,46 @@ def fill_mesh(width=W, height=H, n=100):
     return Mesh(np.stack([x, y, z], axis=2).reshape(-1, 3), np.arange(3 * n).reshape(n, 3))
 
 
+SIZED = {                  # the triangle-size cases: name -> (area in px at 1920x1080, count)
+    "1 px": (1, 1_000_000),
+    "10 px": (10, 1_000_000),
+    "50 px": (50, 200_000),
+    "10-500 px": ((10, 500), 40_000),
+    "500 px": (500, 20_000),
+    "5000 px": (5000, 2000),
+    "100k px": (100_000, 100),
+    "full screen": (2_000_000, 10),
+}
+
+
+def sized_triangles(n, area, width=W, height=H, seed=0):
+    """The classic fill-rate test (Mesa's trispd, the "random triangles of 10-500 px" of
+    the benchmark suites): ``n`` equilateral triangles of ``area`` px each (at 1920x1080;
+    scaled with the frame), or of areas drawn uniformly from ``area = (lo, hi)``, at random
+    orientations, centres and constant depths, with random opaque vertex colours, in
+    pixel coordinates for ``fill_pipe``. A triangle lies inside the frame where its size
+    allows; larger ones are centred so that they cover most of it."""
+    from . import Mesh
+    rng = np.random.default_rng(seed)
+    scale = width * height / (W * H)
+    if np.ndim(area) == 0:
+        areas = np.full(n, float(area) * scale)
+    else:
+        areas = rng.uniform(area[0] * scale, area[1] * scale, n)
+    radius = np.sqrt(areas * 4 / (3 * np.sqrt(3)))[:, None]   # circumradius of that area
+    margin_x = np.minimum(radius, width / 2)
+    margin_y = np.minimum(radius, height / 2)
+    cx = margin_x + rng.uniform(0, 1, (n, 1)) * (width - 2 * margin_x)
+    cy = margin_y + rng.uniform(0, 1, (n, 1)) * (height - 2 * margin_y)
+    angle = rng.uniform(0, 2 * np.pi, (n, 1)) + np.array([0, 2, 4]) * np.pi / 3
+    x = cx + radius * np.cos(angle)
+    y = cy + radius * np.sin(angle)
+    z = np.repeat(rng.uniform(-0.9, 0.9, (n, 1)), 3, axis=1)
+    colors = np.c_[rng.uniform(0, 1, (3 * n, 3)), np.ones(3 * n)]
+    return Mesh(np.stack([x, y, z], axis=2).reshape(-1, 3), np.arange(3 * n).reshape(n, 3),
+                colors=colors)
+
+
 def fill_fragments(width=W, height=H):
     """Fragments the fill scene rasterizes (every one, counted with depth test "always")."""
     pipe = fill_pipe(width, height)

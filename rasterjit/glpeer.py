@@ -12,7 +12,8 @@ lighting (§2.14.1, local viewer, lights and positions in eye space, no per-ligh
 position (w = 0: a direction towards the light), colour, attenuation and spot parameters.
 
 ``lights_from`` converts rasterjit's lights to that form (written here, independently of
-``rasterjit.lights``), and ``lit_frame`` sets up the llvmpipe twin of a Pipeline draw.
+``rasterjit.lights``); ``lit_frame`` and ``unlit_frame`` set up the llvmpipe twins of a
+Pipeline draw.
 
 Optional and test/benchmark-only: moderngl is not a dependency, nothing in the renderer
 imports this module, and every entry point raises ``GLUnavailable`` (with the reason) when
@@ -350,6 +351,22 @@ class LitMesh:
 
     def draw(self):
         self.vao.render()
+
+
+def unlit_frame(pipe, mesh):
+    """The llvmpipe twin of ``pipe.draw(mesh, shading="unlit")`` for a mesh with vertex
+    colours (no texture): a Frame of the pipeline's size and background drawing the mesh's
+    clip-space vertices (``pipe.projection @ pipe.view``) with those colours."""
+    if mesh.colors is None:
+        raise InputError("the GL peer's unlit frame needs a mesh with vertex colours")
+    mvp = np.asarray(pipe.projection, np.float64) @ np.asarray(pipe.view, np.float64)
+    clip = np.c_[mesh.vertices.astype(np.float64), np.ones(mesh.n_vertices)] @ mvp.T
+    colors = mesh.colors
+    if colors.shape[1] == 3:
+        colors = np.c_[colors, np.ones(len(colors), np.float32)]
+    triangles = Triangles(clip, mesh.faces, colors)
+    return Frame(Target(pipe.width, pipe.height), triangles,
+                 tuple(float(c) for c in pipe.framebuffer.background))
 
 
 class Frame:

@@ -210,10 +210,12 @@ def triangle_coverage(tri, height, width):
     return mask
 
 
-def triangle_colors(tri, vertex_colors, height, width):
+def triangle_colors(tri, vertex_colors, height, width, snap=True):
     """(H, W, C) float64 colours from the linear system P = Σ λ_i v_i, Σ λ_i = 1 at every pixel
-    centre (NumPy solve on the snapped vertices; no edge functions)."""
-    v = np.array([[float(snap_256(x)), float(snap_256(y))] for x, y in tri])
+    centre (NumPy solve on the snapped vertices, or with ``snap=False`` on the vertices as
+    given, as the 3-D pipeline interpolates; no edge functions)."""
+    v = np.array([[float(snap_256(x)), float(snap_256(y))] if snap else [x, y] for x, y in tri],
+                 np.float64)
     m = np.array([[v[0, 0], v[1, 0], v[2, 0]], [v[0, 1], v[1, 1], v[2, 1]], [1.0, 1.0, 1.0]])
     ys, xs = np.mgrid[0:height, 0:width]
     rhs = np.stack([xs.ravel() + 0.5, ys.ravel() + 0.5, np.ones(xs.size)])

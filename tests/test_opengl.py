@@ -295,6 +295,27 @@ def check_lit(pipe, frame, shader):
     assert np.abs(pipe.to_array(alpha=True)[both].astype(int) - gl8[both]).max() <= 1
 
 
+def test_unlit_frame_is_the_twin_of_an_unlit_draw():
+    """``glpeer.unlit_frame`` (the triangle-size benchmark's peer) draws what
+    ``pipe.draw(mesh, shading="unlit")`` draws: random overlapping triangles with RGB vertex
+    colours, depth test less, 8-bit colour; pixels differ only next to edges (measured: 0
+    of the 13k covered here)."""
+    from rasterjit import bench
+    pipe = bench.fill_pipe(192, 108)
+    mesh = bench.sized_triangles(400, (1000, 50_000), 192, 108, seed=3)   # 10-500 px here
+    frame = glpeer.unlit_frame(pipe, mesh)
+    frame.run()
+    pipe.draw(mesh, shading="unlit")
+    gl = frame.target.color_array()
+    covered = pipe.depth < 1
+    assert covered.mean() > 0.5
+    diff = np.abs(gl[:, :, :3].astype(int) - pipe.to_array()).max(2)
+    assert (diff > 1).sum() <= 1e-3 * covered.sum()
+    assert np.all(gl[:, :, 3][covered] == 255)
+    with pytest.raises(rj.InputError, match="vertex colours"):
+        glpeer.unlit_frame(pipe, rj.Mesh(mesh.vertices, mesh.faces))
+
+
 def test_lit_sphere_lambert_matches_glsl():
     """The benchmark scene's lighting (per-pixel Lambert, one directional light, scene
     ambient): rasterjit's Lambert variant against the GLSL Lambert shader (measured: colours

@@ -315,6 +315,7 @@ def shade_stage_unlit_colors(t, n_workers, ids, spans, width, height, faces, cli
     """Unlit with vertex colours: ``shade_rows_unlit_colors`` band by band."""
     adj = np.empty((3, 3))
     coef = np.empty((5, 3))
+    starts = np.empty(width + 1, np.int64)
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         c0, c1 = spans[band, 0], spans[band, 1]
         if c0 > c1:
@@ -322,7 +323,7 @@ def shade_stage_unlit_colors(t, n_workers, ids, spans, width, height, faces, cli
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         shade_rows_unlit_colors(row_min, row_max, c0, c1, ids, width,
-                                height, faces, clip, colors, color, adj, coef)
+                                height, faces, clip, colors, color, adj, coef, starts)
     return 0
 
 

@@ -60,7 +60,7 @@ import math
 
 import numpy as np
 
-from .._jit import fragment_kernel, inline_kernel, kernel
+from .._jit import fragment_kernel, inline_kernel, kernel, prefetch
 from .interp import HALF, SUBPIXEL, edge_bias
 
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
@@ -75,6 +75,7 @@ ONE_BITS = np.int32(0x3F800000)             # float32 1.0
 INF_BITS = np.int32(0x7F800000)             # float32 +inf
 WORD_SHIFT = np.uint64(32)
 LOW_MASK = np.uint64(0xFFFFFFFF)
+RECORD_AHEAD = 16                           # records prefetched this far ahead in a band
 
 
 @inline_kernel
@@ -454,6 +455,13 @@ def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
     passed = 0
     for i in range(i0, i1):
         k = np.uint64(items[i])             # unsigned: no negative-index checks
+        ahead = np.uint64(items[min(i + RECORD_AHEAD, i1 - 1)])
+        prefetch(rec_box, ahead)
+        prefetch(rec_z, ahead)
+        prefetch(rec_fx, ahead)
+        prefetch(rec_fy, ahead)
+        prefetch(rec_face, ahead)
+        prefetch(rec_mask, ahead)
         c0 = rec_box[k, 0]
         c1 = rec_box[k, 1]
         box_r0 = rec_box[k, 2]

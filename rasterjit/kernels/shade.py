@@ -465,33 +465,44 @@ def face_planes3(adj, values, i0, i1, i2):
 
 @fragment_kernel
 def shade_rows_unlit_colors(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
-                            colors, color, adj, coef):
+                            colors, color, adj, coef, starts):
     """Unlit with vertex colours ((V, 3) or (V, 4)), interpolated perspective-correctly;
-    rows ``row_min..row_max``, columns ``col_min..col_max``. ``adj`` (3, 3) and ``coef``
-    (5, 3) are scratch."""
+    rows ``row_min..row_max``, columns ``col_min..col_max``. Run by run (``row_runs``): the
+    planes of a run's face once (``face_attribute_planes``), then a straight loop over its
+    pixels, each channel the ratio of two planes; a row's vertices are prefetched first
+    (``prefetch_runs``). ``adj`` (3, 3), ``coef`` (5, 3) and ``starts`` (width + 1,) int64
+    are scratch."""
     n = colors.shape[1]
-    last = -1
     sx = 2.0 / width
     for r in range(row_min, row_max + 1):
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
-        row_color = color[4 * r * width:4 * (r + 1) * width]
-        for c in range(col_min, col_max + 1):
-            f = row_ids[c]
+        n_row = row_runs(row_ids, col_min, col_max, starts)
+        prefetch_runs(row_ids, starts, n_row, faces, clip, colors)
+        for j in range(n_row):
+            c0 = starts[j]
+            c1 = starts[j + 1]
+            f = row_ids[c0]
             if f < 0:
                 continue
-            if f != last:
-                last = f
-                face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], colors, n,
-                                      adj, coef)
-            xn = (c + 0.5) * sx - 1.0
-            total = coef[n, 0] * xn + coef[n, 1] * yn + coef[n, 2]
-            scale = 1.0 / total if total != 0.0 else 1.0
-            for ch in range(n):
-                row_color[4 * c + ch] = (coef[ch, 0] * xn + coef[ch, 1] * yn
-                                         + coef[ch, 2]) * scale
-            if n == 3:
-                row_color[4 * c + 3] = 1.0
+            face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], colors, n,
+                                  adj, coef)
+            # the products with yn hoisted; the sums in the order of the pixel's formula
+            # c0·xn + c1·yn + c2, so the values are those of the forward path
+            rx, ry, rc = coef[0, 0], coef[0, 1] * yn, coef[0, 2]
+            gx, gy, gc = coef[1, 0], coef[1, 1] * yn, coef[1, 2]
+            bx, by, bc = coef[2, 0], coef[2, 1] * yn, coef[2, 2]
+            ax, ay, ac = coef[3, 0], coef[3, 1] * yn, coef[3, 2]     # row 3: weights if n = 3
+            tx, ty, tc = coef[n, 0], coef[n, 1] * yn, coef[n, 2]
+            run = color[4 * (r * width + c0):4 * (r * width + c1)]     # indexed from 0
+            for i in range(c1 - c0):
+                xn = (c0 + i + 0.5) * sx - 1.0
+                total = tx * xn + ty + tc
+                scale = 1.0 / total if total != 0.0 else 1.0
+                run[4 * i] = (rx * xn + ry + rc) * scale
+                run[4 * i + 1] = (gx * xn + gy + gc) * scale
+                run[4 * i + 2] = (bx * xn + by + bc) * scale
+                run[4 * i + 3] = (ax * xn + ay + ac) * scale if n == 4 else 1.0
 
 
 @inline_kernel
