@@ -28,24 +28,14 @@ BLEND_NONE, BLEND_OVER, BLEND_PREMULTIPLIED, BLEND_ADD, BLEND_MULTIPLY = 0, 1, 2
 
 
 @inline_kernel
-def blend_into(mode, r, g, b, a, out, p):
-    """Blend the source (r, g, b, a) into the straight RGBA ``out[p:p+4]`` (float32)."""
+def blend_values(mode, r, g, b, a, dr, dg, db, da):
+    """The source (r, g, b, a) blended onto the stored (dr, dg, db, da) (float64): the
+    (r, g, b, a) to store."""
     if mode == BLEND_NONE:
-        out[p] = r
-        out[p + 1] = g
-        out[p + 2] = b
-        out[p + 3] = a
-        return
-    dr = np.float64(out[p])
-    dg = np.float64(out[p + 1])
-    db = np.float64(out[p + 2])
-    da = np.float64(out[p + 3])
+        return r, g, b, a
     if mode == BLEND_MULTIPLY:
         keep = 1.0 - a
-        out[p] = dr * (keep + a * r)
-        out[p + 1] = dg * (keep + a * g)
-        out[p + 2] = db * (keep + a * b)
-        return
+        return dr * (keep + a * r), dg * (keep + a * g), db * (keep + a * b), da
     rest = da * (1.0 - a)               # weight of the stored colour
     alpha = a + rest
     if mode == BLEND_PREMULTIPLIED:
@@ -55,18 +45,20 @@ def blend_into(mode, r, g, b, a, out, p):
     if mode == BLEND_ADD:
         rest = da
     scale = 1.0 / alpha if alpha > 0.0 else 0.0
-    out[p] = (sr + dr * rest) * scale
-    out[p + 1] = (sg + dg * rest) * scale
-    out[p + 2] = (sb + db * rest) * scale
-    out[p + 3] = alpha
+    return (sr + dr * rest) * scale, (sg + dg * rest) * scale, (sb + db * rest) * scale, alpha
 
 
 @kernel
 def blend_many(mode, src, dst):
     """Blend each row of ``src`` (N, 4) float64 into ``dst`` (N, 4) float32 in place, in
-    order (a testing aid for ``blend_into``). Returns N."""
+    order (a testing aid for ``blend_values``). Returns N."""
     n = min(src.shape[0], dst.shape[0])
-    flat = dst.reshape(-1)
     for i in range(n):
-        blend_into(mode, src[i, 0], src[i, 1], src[i, 2], src[i, 3], flat, 4 * i)
+        r, g, b, a = blend_values(mode, src[i, 0], src[i, 1], src[i, 2], src[i, 3],
+                                  np.float64(dst[i, 0]), np.float64(dst[i, 1]),
+                                  np.float64(dst[i, 2]), np.float64(dst[i, 3]))
+        dst[i, 0] = r
+        dst[i, 1] = g
+        dst[i, 2] = b
+        dst[i, 3] = a
     return n

@@ -5,7 +5,8 @@ Owns the order of OpenGL's per-fragment operations for draws the visibility-firs
 cannot do (a transparent fragment does not hide the ones behind it; a discarded one must
 not write depth): for each record of a band, in submission order, each covered pixel
 centre is depth tested against the depth buffer as it is at that moment; a fragment that
-passes is coloured (``fragment.general_fragment``), discarded when its alpha is below the
+passes is coloured (``fragment.general_fragment``, or for the untextured unlit, flat and
+Gouraud modes ``span_colors``, a span at a time), discarded when its alpha is below the
 alpha-test reference (OpenGL 2.1 §4.1.4, glAlphaFunc(GL_GEQUAL, ref): kept when
 a >= ref), then its depth is written (when depth writes are on) and its colour blended
 (``blend.py``). Coverage uses the same edge functions and exact row spans as ``raster.py``,
@@ -15,12 +16,115 @@ so a forward draw covers exactly the pixels a deferred one does.
 """
 import numpy as np
 
-from .._jit import fragment_kernel
-from .blend import blend_into
+from .._jit import fragment_kernel, inline_kernel
+from .blend import BLEND_NONE, BLEND_OVER, blend_values
 from .fragment import general_face_setup, general_fragment
+from .shade import FLAT, GOURAUD, PHONG
 from .texture import SPAN, sample_span
 from .interp import HALF, SUBPIXEL
 from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
+
+
+@inline_kernel
+def span_depths(depth, p0, n, zrow, zx, k0, depth_func, zs, ok):
+    """Depth test the ``n`` fragments of a span at pixels ``p0..``, fragment k at window
+    depth ``zrow + zx·(k0 + k)`` clamped to [0, 1] in float32 (as ``raster.py`` steps it),
+    into ``zs`` and ``ok``. Returns how many passed."""
+    passed = 0
+    row = depth[p0:p0 + n]                  # indexed from 0: no wraparound checks
+    for k in range(n):
+        z = zrow + zx * (k0 + k)
+        z = z if z > 0.0 else 0.0
+        zf = np.float32(z if z < 1.0 else 1.0)
+        zs[k] = zf
+        good = depth_passes(depth_func, zf, row[k])
+        ok[k] = good
+        passed += good
+    return passed
+
+
+@inline_kernel
+def interpolate_span(vals, four, i0, i1, i2, adj, c0, n, width, yn, out):
+    """Rows ``i0``, ``i1``, ``i2`` of ``vals`` (RGB, or RGBA when ``four``; else alpha 1)
+    interpolated with ``general_fragment``'s weights at the ``n`` pixels from column ``c0``
+    into ``out`` (4, SPAN)."""
+    a0, a1, a2 = adj[0, 0], adj[0, 1] * yn, adj[0, 2]
+    b0, b1, b2 = adj[1, 0], adj[1, 1] * yn, adj[1, 2]
+    d0, d1, d2 = adj[2, 0], adj[2, 1] * yn, adj[2, 2]
+    r0, r1, r2 = vals[i0, 0], vals[i1, 0], vals[i2, 0]
+    g0, g1, g2 = vals[i0, 1], vals[i1, 1], vals[i2, 1]
+    u0, u1, u2 = vals[i0, 2], vals[i1, 2], vals[i2, 2]
+    v0 = vals[i0, 3] if four else vals[i0, 0]
+    v1 = vals[i1, 3] if four else vals[i1, 0]
+    v2 = vals[i2, 3] if four else vals[i2, 0]
+    for k in range(n):
+        xn = 2.0 * (c0 + k + 0.5) / width - 1.0
+        w0 = a0 * xn + a1 + a2
+        w1 = b0 * xn + b1 + b2
+        w2 = d0 * xn + d1 + d2
+        total = w0 + w1 + w2
+        nonzero = total != 0.0
+        w0 = w0 / total if nonzero else w0
+        w1 = w1 / total if nonzero else w1
+        w2 = w2 / total if nonzero else w2
+        out[0, k] = w0 * r0 + w1 * r1 + w2 * r2
+        out[1, k] = w0 * g0 + w1 * g1 + w2 * g2
+        out[2, k] = w0 * u0 + w1 * u1 + w2 * u2
+        out[3, k] = w0 * v0 + w1 * v1 + w2 * v2 if four else 1.0
+
+
+@inline_kernel
+def span_colors(mode, f, c0, n, width, yn, faces, colors, has_colors, vertex_rgba, material,
+                adj, lit, out):
+    """``general_fragment``'s rgba of the untextured unlit, flat and Gouraud modes for the
+    ``n`` pixels from column ``c0`` of a row (``yn`` its NDC y) of face ``f`` into ``out``
+    (4, SPAN): the same operations in the same order (bit-identical), as straight loops
+    over the span that LLVM vectorizes."""
+    if mode == FLAT:
+        for k in range(n):
+            for ch in range(4):
+                out[ch, k] = lit[0, ch]
+    elif mode == GOURAUD:
+        interpolate_span(vertex_rgba, True, faces[f, 0], faces[f, 1], faces[f, 2], adj, c0, n,
+                         width, yn, out)
+    elif has_colors:
+        interpolate_span(colors, colors.shape[1] > 3, faces[f, 0], faces[f, 1], faces[f, 2],
+                         adj, c0, n, width, yn, out)
+    else:
+        for k in range(n):
+            for ch in range(4):
+                out[ch, k] = material[3 + ch]
+
+
+@inline_kernel
+def finish_span(blend, n, ok, zs, srgba, alpha_test, alpha_ref, depth_write, depth, color, p0):
+    """The last per-fragment operations of a span's ``n`` fragments at pixels ``p0..``: those
+    that passed the depth test (``ok``) and the alpha test write their depth ``zs`` (when
+    ``depth_write``) and blend their colour ``srgba`` (4, SPAN) into ``color``; the others
+    store what is there, so the loop has no branch. ``ok`` becomes the fragments written;
+    returns how many."""
+    written = 0
+    row_depth = depth[p0:p0 + n]            # indexed from 0: no wraparound checks
+    row_color = color[4 * p0:4 * (p0 + n)]
+    untested = not alpha_test
+    for k in range(n):
+        a = srgba[3, k]
+        keep = ok[k] & (untested | (a >= alpha_ref))
+        ok[k] = keep
+        dr, dg, db, da = row_color[4 * k], row_color[4 * k + 1], row_color[4 * k + 2], \
+            row_color[4 * k + 3]
+        nr, ng, nb, na = blend_values(blend, srgba[0, k], srgba[1, k], srgba[2, k], a,
+                                      np.float64(dr), np.float64(dg), np.float64(db),
+                                      np.float64(da))
+        row_color[4 * k] = np.float32(nr) if keep else dr
+        row_color[4 * k + 1] = np.float32(ng) if keep else dg
+        row_color[4 * k + 2] = np.float32(nb) if keep else db
+        row_color[4 * k + 3] = np.float32(na) if keep else da
+        written += keep
+    if depth_write:                         # a loop of its own: no branch in the one above
+        for k in range(n):
+            row_depth[k] = zs[k] if ok[k] else row_depth[k]
+    return written
 
 
 @fragment_kernel
@@ -28,18 +132,24 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                  depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                  ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black, taps, tap_w,
-                 trgba):
+                 trgba, srgba, zs, ok):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
-    ``tex`` are scratch (see ``fragment.shade_rows_general``). The texture is sampled a
-    span of a row at a time (``texture.sample_span``), before the depth test of the span's
-    fragments. Returns fragments written."""
+    ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN), ``zs``
+    (SPAN,) float32, ``ok`` (SPAN,) bool). A row's covered run goes in spans of ``SPAN``
+    pixels: the span's fragments are depth tested first (``span_depths``: a triangle's own
+    fragments never overlap, so testing them before writing any is the same as one by
+    one); a span none passed is done. Then the texture is sampled over it
+    (``texture.sample_span``), its fragments coloured (``span_colors``, else
+    ``general_fragment`` for those that passed) and alpha tested, and their depth written
+    and colour blended in order. Returns fragments written."""
     ndc_dx = 2.0 / width
     textured = tex[0] != 0
     depth_func = state[0]
     depth_write = state[1] != 0
     blend = state[2]
     alpha_test = state[3] != 0
+    spans_fast = not textured and mode != PHONG
     written = 0
     last = -1
     for i in range(i0, i1):
@@ -65,29 +175,34 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
             start = rec_box[rec, 0] if tiny else lo   # depth stepped as raster.py steps it,
             zrow = za + zx * (start + 0.5) + zy * (r + 0.5)  # so both paths agree exactly
             row_yn = 1.0 - 2.0 * (r + 0.5) / height
-            t = SPAN                                # this fragment's row in trgba
-            for c in range(lo, hi + 1):
-                if t == SPAN:
-                    t = 0
-                    if textured:
-                        sample_span(texels, table, tex, planes, c, min(SPAN, hi + 1 - c), ndc_dx,
-                                    row_yn, width, height, taps, tap_w, trgba)
-                p = r * width + c
-                z = zrow + zx * (c - start)
-                z = z if z > 0.0 else 0.0
-                zf = np.float32(z if z < 1.0 else 1.0)
-                t += 1
-                if not depth_passes(depth_func, zf, depth[p]):
+            for c0 in range(lo, hi + 1, SPAN):
+                n = min(SPAN, hi + 1 - c0)
+                p0 = r * width + c0
+                if span_depths(depth, p0, n, zrow, zx, c0 - start, depth_func, zs, ok) == 0:
                     continue
-                general_fragment(mode, face, c, r, width, height, faces, eye, normals, colors,
-                                 has_colors, vertex_rgba, vertex_rest, material, lights,
-                                 ambient, tex, trgba[0, t - 1], trgba[1, t - 1],
-                                 trgba[2, t - 1], trgba[3, t - 1], adj, planes, lit, base,
-                                 rgba)
-                if alpha_test and not rgba[3] >= alpha_ref:
-                    continue
-                if depth_write:
-                    depth[p] = zf
-                blend_into(blend, rgba[0], rgba[1], rgba[2], rgba[3], color, 4 * p)
-                written += 1
+                if textured:
+                    sample_span(texels, table, tex, planes, c0, n, ndc_dx, row_yn, width,
+                                height, taps, tap_w, trgba)
+                if spans_fast:
+                    span_colors(mode, face, c0, n, width, row_yn, faces, colors, has_colors,
+                                vertex_rgba, material, adj, lit, srgba)
+                else:
+                    for k in range(n):
+                        if ok[k]:
+                            general_fragment(mode, face, c0 + k, r, width, height, faces, eye,
+                                             normals, colors, has_colors, vertex_rgba,
+                                             vertex_rest, material, lights, ambient, tex,
+                                             trgba[0, k], trgba[1, k], trgba[2, k],
+                                             trgba[3, k], adj, planes, lit, base, rgba)
+                            for ch in range(4):
+                                srgba[ch, k] = rgba[ch]
+                if blend == BLEND_OVER:         # a constant mode: the loop vectorizes
+                    written += finish_span(BLEND_OVER, n, ok, zs, srgba, alpha_test,
+                                           alpha_ref, depth_write, depth, color, p0)
+                elif blend == BLEND_NONE:
+                    written += finish_span(BLEND_NONE, n, ok, zs, srgba, alpha_test,
+                                           alpha_ref, depth_write, depth, color, p0)
+                else:
+                    written += finish_span(blend, n, ok, zs, srgba, alpha_test, alpha_ref,
+                                           depth_write, depth, color, p0)
     return written

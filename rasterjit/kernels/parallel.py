@@ -510,6 +510,9 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
     taps = np.empty((4, SPAN), np.int64)
     tap_w = np.empty((4, SPAN))
     trgba = np.empty((4, SPAN))
+    srgba = np.empty((4, SPAN))
+    zs = np.empty(SPAN, np.float32)
+    ok = np.empty(SPAN, np.bool_)
     for band in range(t, n_bands, n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
@@ -518,5 +521,5 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                                 height, state, alpha_ref, mode, faces, clip, eye, normals,
                                 colors, has_colors, vertex_rgba, vertex_rest, uvs, material,
                                 lights, ambient, texels, table, tex, edges, adj, planes, lit,
-                                base, rgba, black, taps, tap_w, trgba)
+                                base, rgba, black, taps, tap_w, trgba, srgba, zs, ok)
     return written

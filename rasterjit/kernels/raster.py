@@ -80,20 +80,16 @@ RECORD_AHEAD = 16                           # records prefetched this far ahead 
 
 @inline_kernel
 def depth_passes(func, z, stored):
-    """OpenGL's depth comparison of incoming ``z`` against the ``stored`` value."""
-    if func == 1:
-        return z < stored
-    if func == 3:
-        return z <= stored
-    if func == 4:
-        return z > stored
-    if func == 6:
-        return z >= stored
-    if func == 2:
-        return z == stored
-    if func == 5:
-        return z != stored
-    return func == 7
+    """OpenGL's depth comparison of incoming ``z`` against the ``stored`` value, branch-free
+    (so loops around it vectorize whatever ``func``): the codes' bits are GL's, bit 0 "less",
+    bit 1 "equal", bit 2 "greater"; where a NaN makes the pair unordered only "notequal"
+    and "always" pass, as the comparisons themselves say."""
+    lt = z < stored
+    gt = z > stored
+    eq = z == stored
+    unordered = not (lt | gt | eq)
+    return (((func & 1) != 0) & lt | ((func & 2) != 0) & eq | ((func & 4) != 0) & gt
+            | ((func == 5) | (func == 7)) & unordered)
 
 
 @inline_kernel
