@@ -70,9 +70,10 @@ def reference_fallback(benchmark, ms, reference_ms):
         benchmark.extra_info["speedup_vs_reference"] = round(reference_ms / ms, 2)
 
 
-def run_llvmpipe(benchmark, pipe, mesh, rounds, shading="phong"):
+def run_llvmpipe(benchmark, pipe, mesh, rounds, shading="phong", blend=None):
     """Time complete llvmpipe frames of the scene ``pipe`` draws with ``shading`` ("phong":
-    ``glpeer.lit_frame``; "unlit", vertex colours: ``glpeer.unlit_frame``); returns the
+    ``glpeer.lit_frame``; "unlit", vertex colours: ``glpeer.unlit_frame``, blended "over"
+    without depth writes when ``blend`` is "over"); returns the
     median ms and the fragments that passed llvmpipe's depth test (an occlusion query over
     the warm-up frame). ``pixels_differing``: pixels whose 8-bit colour differs by more
     than 1 from rasterjit's frame of the same scene (the peers must draw the same picture).
@@ -81,14 +82,15 @@ def run_llvmpipe(benchmark, pipe, mesh, rounds, shading="phong"):
     if GL_MISSING:
         pytest.skip(f"llvmpipe peer not measured: {GL_MISSING}")
     frame = (glpeer.lit_frame(pipe, mesh) if shading == "phong"
-             else glpeer.unlit_frame(pipe, mesh))
+             else glpeer.unlit_frame(pipe, mesh, blend))
+    state = {"blend": blend, "depth_write": False} if blend else {}
     query = frame.target.ctx.query(samples=True)
     frame.target.begin(frame.background)
     with query:
         frame.mesh.draw()
     frame.target.finish_and_read()                       # also compiles the shader variant
     pipe.clear()
-    pipe.draw(mesh, shading=shading)
+    pipe.draw(mesh, shading=shading, **state)
     diff = np.abs(frame.target.color_array()[:, :, :3].astype(int) - pipe.to_array()).max(2)
     benchmark.pedantic(frame.run, rounds=rounds, iterations=1, warmup_rounds=1)
     ms = benchmark.stats.stats.median * 1e3
@@ -99,7 +101,8 @@ def run_llvmpipe(benchmark, pipe, mesh, rounds, shading="phong"):
     benchmark.extra_info["renderer"] = glpeer.renderer()
     # the machine is shared: also time both frames taking turns round by round, so a burst
     # of load hits both alike; the ratio of these medians is the robust comparison
-    ours, theirs = bench.median_ms([(lambda: pipe.draw(mesh, shading=shading), pipe.clear),
+    ours, theirs = bench.median_ms([(lambda: pipe.draw(mesh, shading=shading, **state),
+                                     pipe.clear),
                                     (frame.run, None)], rounds)
     benchmark.extra_info["alternating_ms"] = {f"rasterjit {shading}": round(ours, 2),
                                               "llvmpipe": round(theirs, 2)}

@@ -16,7 +16,8 @@
 * ``test_shading_mode``: the 1M-triangle sphere in every shading mode, and unlit with
   vertex colours.
 * ``test_blending``: the fill case drawn fragment by fragment in submission order (the
-  forward path): blended "over" and "add" at alpha 0.5, and with an alpha test.
+  forward path): blended "over" at alpha 0.5 unlit (against llvmpipe blending the same),
+  Lambert and Blinn-Phong, "add", and with an alpha test.
 
 Rows carry ``stage_ms`` (the pipeline's per-stage timers of the last round).
 Run: ``python -m pytest benchmarks/bench_raster.py --benchmark-only -q``.
@@ -86,17 +87,34 @@ def test_shading_mode(benchmark, mode):
     run(benchmark, sphere_pipe(), mesh, mode.split(",")[0], 8)
 
 
-@pytest.mark.parametrize("state", ["over", "add", "alpha test"])
-def test_blending(benchmark, state):
-    """Every fragment of the fill case is shaded and blended in order (``fragments``)."""
-    benchmark.group = "blending: the fill case, Phong, alpha 0.5"
+@pytest.mark.parametrize("case", ["unlit, vertex colours, over", "llvmpipe, the same",
+                                  "Lambert, over", "Blinn-Phong, over", "unlit, add",
+                                  "Lambert, alpha test"])
+def test_blending(benchmark, case):
+    """The fill case at alpha 0.5 drawn fragment by fragment in submission order (the
+    forward path; without depth writes when blended, so every fragment is shaded and
+    blended: ``fragments``). Unlit with grey vertex colours blended "over", against
+    llvmpipe's glBlendFuncSeparate(SRC_ALPHA, ONE_MINUS_SRC_ALPHA, ONE,
+    ONE_MINUS_SRC_ALPHA) in the same run; Phong with the one directional light (Lambert:
+    the deferred Lambert kernel's spans) and with a Blinn-Phong specular (the general
+    per-fragment lighting); "add"; an alpha test (depth writes on)."""
+    benchmark.group = "blending: the fill case, alpha 0.5"
     pipe = fill_pipe()
     mesh = fill_mesh()
-    material = rj.Material(diffuse=(0.8, 0.8, 0.8, 0.5))
-    kwargs = ({"alpha_test": 0.25} if state == "alpha test"
-              else {"blend": state, "depth_write": False})
-    pipe.draw(mesh, material, shading="phong", **kwargs)
-    benchmark.pedantic(pipe.draw, args=(mesh, material), kwargs={"shading": "phong", **kwargs},
+    grey = rj.Mesh(mesh.vertices, mesh.faces,
+                   colors=np.tile((0.8, 0.7, 0.6, 0.5), (mesh.n_vertices, 1)))
+    if case == "llvmpipe, the same":
+        ms, fragments = run_llvmpipe(benchmark, pipe, grey, 10, shading="unlit", blend="over")
+        benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
+        return
+    shading = "unlit" if case.startswith("unlit") else "phong"
+    material = rj.Material(diffuse=(0.8, 0.8, 0.8, 0.5),
+                           specular=0.4 if case.startswith("Blinn") else 0.0)
+    kwargs = ({"alpha_test": 0.25} if case.endswith("alpha test")
+              else {"blend": case.split(", ")[-1], "depth_write": False})
+    drawn = grey if case.startswith("unlit") else mesh
+    pipe.draw(drawn, material, shading=shading, **kwargs)
+    benchmark.pedantic(pipe.draw, args=(drawn, material), kwargs={"shading": shading, **kwargs},
                        setup=pipe.clear, rounds=10, iterations=1)
     ms = benchmark.stats.stats.median * 1e3
     benchmark.extra_info["ms"] = round(ms, 2)

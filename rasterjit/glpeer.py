@@ -353,12 +353,17 @@ class LitMesh:
         self.vao.render()
 
 
-def unlit_frame(pipe, mesh):
-    """The llvmpipe twin of ``pipe.draw(mesh, shading="unlit")`` for a mesh with vertex
-    colours (no texture): a Frame of the pipeline's size and background drawing the mesh's
-    clip-space vertices (``pipe.projection @ pipe.view``) with those colours."""
+def unlit_frame(pipe, mesh, blend=None):
+    """The llvmpipe twin of ``pipe.draw(mesh, shading="unlit", blend=blend)`` (``blend``
+    None or "over"; "over" without depth writes, as ``depth_write=False``) for a mesh with
+    vertex colours (no texture): a Frame of the pipeline's size and background drawing the
+    mesh's clip-space vertices (``pipe.projection @ pipe.view``) with those colours.
+    rasterjit's "over" onto an opaque background is OpenGL's
+    glBlendFuncSeparate(SRC_ALPHA, ONE_MINUS_SRC_ALPHA, ONE, ONE_MINUS_SRC_ALPHA)."""
     if mesh.colors is None:
         raise InputError("the GL peer's unlit frame needs a mesh with vertex colours")
+    if blend not in (None, "over"):
+        raise InputError(f"blend must be None or 'over', got {blend!r}")
     mvp = np.asarray(pipe.projection, np.float64) @ np.asarray(pipe.view, np.float64)
     clip = np.c_[mesh.vertices.astype(np.float64), np.ones(mesh.n_vertices)] @ mvp.T
     colors = mesh.colors
@@ -366,20 +371,30 @@ def unlit_frame(pipe, mesh):
         colors = np.c_[colors, np.ones(len(colors), np.float32)]
     triangles = Triangles(clip, mesh.faces, colors)
     return Frame(Target(pipe.width, pipe.height), triangles,
-                 tuple(float(c) for c in pipe.framebuffer.background))
+                 tuple(float(c) for c in pipe.framebuffer.background), blend == "over")
 
 
 class Frame:
     """A complete timed frame of one lit mesh: ``run()`` = clear colour and depth, draw,
     glFinish, read the colour buffer back into host memory. The mesh, matrices and
-    uniforms are uploaded once, outside ``run`` (as rasterjit keeps its mesh in memory)."""
+    uniforms are uploaded once, outside ``run`` (as rasterjit keeps its mesh in memory).
+    ``over``: the draw blends (``unlit_frame``) and leaves the depth buffer alone."""
 
-    def __init__(self, target, lit_mesh, background=(0.0, 0.0, 0.0, 1.0)):
+    def __init__(self, target, lit_mesh, background=(0.0, 0.0, 0.0, 1.0), over=False):
         self.target, self.mesh, self.background = target, lit_mesh, background
+        self.over = over
 
     def run(self):
         self.target.begin(self.background)
+        ctx = self.target.ctx
+        if self.over:
+            import moderngl
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
+                              moderngl.ONE_MINUS_SRC_ALPHA)
+            ctx.depth_mask = False
         self.mesh.draw()
+        ctx.depth_mask = True                     # the next clear writes depth again
         self.target.finish_and_read()
 
 

@@ -665,7 +665,7 @@ class _DrawState:
             self.state, self.alpha_ref, self.mode, self.mesh.faces, self.clip, self.eye, normals,
             self.colors, self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest,
             self.uvs, self.material, self.lights, self.light_model, self.texels, self.table,
-            self.tex)
+            self.tex, self.variant == LAMBERT, self.dir_lights, self.rgba)
 
     def shade_stage(self):
         """Colour the visible pixels with this draw's kernel variant (one worker kernel each)."""
@@ -728,18 +728,22 @@ class _DrawState:
         rgba = np.zeros(4)
         has_colors = self.mesh.colors is not None
         textured = self.tex[0] != 0
-        if self.forward or (textured and self.tex[1] != MODULATE):
-            return self.mode, dir_lights, rgba
-        if self.mode == UNLIT and not textured:
-            rgba[:] = mat[3:7]
-            return (UNLIT_COLORS if has_colors else CONSTANT), dir_lights, rgba
         lights = self.lights
         # one-sided Phong, material colours, only directional lights: the directional
         # kernels, with Kd·I (and for BLINN Ks·I) per light
         directional = (self.mode == PHONG and not has_colors and not self.two_sided
                        and (lights[:, 0] == 1.0).all())
         black_specular = not mat[7:10].any()
-        if directional and black_specular and mat[15] in (BLINN_PHONG, PHONG_MODEL):
+        lambert = directional and black_specular and mat[15] in (BLINN_PHONG, PHONG_MODEL)
+        if self.forward and lambert and not textured:       # forward's Lambert spans
+            dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
+            return LAMBERT, dir_lights, self.constant_term()
+        if self.forward or (textured and self.tex[1] != MODULATE):
+            return self.mode, dir_lights, rgba
+        if self.mode == UNLIT and not textured:
+            rgba[:] = mat[3:7]
+            return (UNLIT_COLORS if has_colors else CONSTANT), dir_lights, rgba
+        if lambert:
             rgba = self.constant_term()
             dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
             if textured:                # the part of rgba the texture does not modulate

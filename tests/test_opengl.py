@@ -314,6 +314,32 @@ def test_unlit_frame_is_the_twin_of_an_unlit_draw():
     assert np.all(gl[:, :, 3][covered] == 255)
     with pytest.raises(rj.InputError, match="vertex colours"):
         glpeer.unlit_frame(pipe, rj.Mesh(mesh.vertices, mesh.faces))
+    with pytest.raises(rj.InputError, match="blend"):
+        glpeer.unlit_frame(pipe, mesh, blend="add")
+
+
+def test_unlit_frame_blended_over_is_the_twin_of_a_blended_draw():
+    """``glpeer.unlit_frame(..., blend="over")`` (the blending benchmark's peer) and
+    ``pipe.draw(..., blend="over", depth_write=False)``: 60 triangles at alpha 0.2-0.8
+    over an opaque background, many layers deep, blended in order by both (measured: no
+    pixel differs by more than 1 of 255)."""
+    from rasterjit import bench
+    pipe = bench.fill_pipe(192, 108)
+    scene = bench.sized_triangles(60, (100_000, 400_000), 192, 108, seed=4)
+    rng = np.random.default_rng(4)
+    colors = np.c_[rng.uniform(0, 1, (scene.n_vertices, 3)),
+                   np.repeat(rng.uniform(0.2, 0.8, 60), 3)]
+    mesh = rj.Mesh(scene.vertices, scene.faces, colors=colors)
+    frame = glpeer.unlit_frame(pipe, mesh, blend="over")
+    frame.run()
+    frame.run()                                    # the depth buffer is cleared again
+    n = pipe.draw(mesh, shading="unlit", blend="over", depth_write=False)
+    assert n > 3 * pipe.width * pipe.height        # layers: every fragment blended
+    assert (pipe.depth == 1).all()
+    gl = frame.target.color_array()
+    diff = np.abs(gl[:, :, :3].astype(int) - pipe.to_array()).max(2)
+    assert (diff > 1).sum() <= 1e-3 * diff.size
+    assert np.all(gl[:, :, 3] == 255)
 
 
 def test_lit_sphere_lambert_matches_glsl():

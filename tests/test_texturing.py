@@ -320,6 +320,38 @@ def test_forward_path_equals_deferred_path_for_opaque_draws():
         assert np.array_equal(a.color, b.color), shading
 
 
+@pytest.mark.parametrize("shading", ["unlit", "unlit, vertex colours", "flat", "gouraud",
+                                     "phong, directional light", "phong, point light"])
+def test_untextured_forward_path_equals_deferred_path_for_opaque_draws(shading):
+    """The forward path's span kernels (``forward.span_colors``, and for Phong with only
+    directional lights the deferred Lambert kernel's ``lambert_rows``) give an opaque draw
+    what the deferred path gives it, bit for bit, blended "over" at alpha 1 or alpha
+    tested; unlit vertex colours are interpolated as weights there and as a ratio of planes
+    here (within 1e-6). Spheres of 2k and 20k triangles: runs of one to 60 pixels."""
+    for n in (2000, 20_000):
+        mesh = rj.shapes.sphere_with_triangles(n)
+        if shading == "unlit, vertex colours":
+            mesh = rj.Mesh(mesh.vertices, mesh.faces,
+                           colors=np.c_[np.abs(mesh.vertices), np.ones(mesh.n_vertices)])
+        pipe = lit_pipe(160, 120)
+        if shading != "phong, point light":
+            pipe.lights = [rj.AmbientLight(0.2), rj.DirectionalLight((-1, -0.5, -1)),
+                           rj.DirectionalLight((1, -1, -0.5), (0.3, 0.4, 0.5))]
+        material = rj.Material(diffuse=(0.9, 0.6, 0.3, 1.0))
+        mode = shading.split(",")[0]
+        pipe.draw(mesh, material, shading=mode)                              # deferred
+        deferred = pipe.color.copy(), pipe.depth.copy()
+        assert (deferred[1] < 1).mean() > 0.3
+        for state in ({"blend": "over"}, {"alpha_test": 0.5}):
+            pipe.clear()
+            pipe.draw(mesh, material, shading=mode, **state)                 # forward
+            assert np.array_equal(pipe.depth, deferred[1])
+            if shading == "unlit, vertex colours":
+                np.testing.assert_allclose(pipe.color, deferred[0], atol=1e-6)
+            else:
+                assert np.array_equal(pipe.color, deferred[0]), (shading, state)
+
+
 def test_forward_output_is_identical_with_one_and_two_threads():
     import numba
     sphere = rj.shapes.sphere(segments=48, rings=24)

@@ -495,7 +495,7 @@ def shade_general_stage(t, n_workers, ids, spans, width, height, mode, faces, cl
 def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                   depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                   normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                  ambient, texels, table, tex):
+                  ambient, texels, table, tex, lambert, dir_lights, lambert_rgba):
     """Forward rendering (blending, alpha test), each band's records in submission order;
     returns the fragments written."""
     n_bands = band_start.shape[0] - 1
@@ -513,6 +513,8 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
     srgba = np.empty((4, SPAN))
     zs = np.empty(SPAN, np.float32)
     ok = np.empty(SPAN, np.bool_)
+    face_planes = np.empty(N_PLANES)
+    lit32 = np.empty((3, SPAN + LANES), color.dtype)
     for band in range(t, n_bands, n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
@@ -521,5 +523,6 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                                 height, state, alpha_ref, mode, faces, clip, eye, normals,
                                 colors, has_colors, vertex_rgba, vertex_rest, uvs, material,
                                 lights, ambient, texels, table, tex, edges, adj, planes, lit,
-                                base, rgba, black, taps, tap_w, trgba, srgba, zs, ok)
+                                base, rgba, black, taps, tap_w, trgba, srgba, zs, ok,
+                                lambert, dir_lights, lambert_rgba, face_planes, lit32)
     return written
