@@ -386,15 +386,15 @@ class Frame:
 
     def run(self):
         self.target.begin(self.background)
-        ctx = self.target.ctx
+        ctx, fbo = self.target.ctx, self.target.fbo
         if self.over:
             import moderngl
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                               moderngl.ONE_MINUS_SRC_ALPHA)
-            ctx.depth_mask = False
+            fbo.depth_mask = False
         self.mesh.draw()
-        ctx.depth_mask = True                     # the next clear writes depth again
+        fbo.depth_mask = True                     # the next clear writes depth again
         self.target.finish_and_read()
 
 
