@@ -366,10 +366,11 @@ def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, fac
                 continue
             if f != last:
                 last = f
-                face_weights_setup(clip, faces[f, 0], faces[f, 1], faces[f, 2], adj)
-                if mode == FLAT:
+                if mode == FLAT:                # one colour a face: no weights
                     face_flat_color(faces, f, eye, colors, has_colors, material, lights,
                                     ambient, base, rgba)
+                else:
+                    face_weights_setup(clip, faces[f, 0], faces[f, 1], faces[f, 2], adj)
             if mode != FLAT:
                 xn = 2.0 * (c + 0.5) / width - 1.0
                 w0 = adj[0, 0] * xn + adj[0, 1] * yn + adj[0, 2]
