@@ -87,7 +87,7 @@ def run_llvmpipe(benchmark, pipe, mesh, rounds, shading="phong", blend=None):
     query = frame.target.ctx.query(samples=True)
     frame.target.begin(frame.background)
     with query:
-        frame.mesh.draw()
+        frame.draw()
     frame.target.finish_and_read()                       # also compiles the shader variant
     pipe.clear()
     pipe.draw(mesh, shading=shading, **state)

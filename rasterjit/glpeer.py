@@ -386,6 +386,11 @@ class Frame:
 
     def run(self):
         self.target.begin(self.background)
+        self.draw()
+        self.target.finish_and_read()
+
+    def draw(self):
+        """The draw alone, in the frame's state, into the target as it is."""
         ctx, fbo = self.target.ctx, self.target.fbo
         if self.over:
             import moderngl
@@ -395,7 +400,6 @@ class Frame:
             fbo.depth_mask = False
         self.mesh.draw()
         fbo.depth_mask = True                     # the next clear writes depth again
-        self.target.finish_and_read()
 
 
 def lights_from(view, lights):
