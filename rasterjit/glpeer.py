@@ -390,10 +390,13 @@ class Frame:
         self.target.finish_and_read()
 
     def draw(self):
-        """The draw alone, in the frame's state, into the target as it is."""
+        """The draw alone, in the frame's blend state, into the target as it is (after its
+        ``begin``)."""
+        import moderngl
         ctx, fbo = self.target.ctx, self.target.fbo
-        if self.over:
-            import moderngl
+        if not self.over:
+            ctx.disable(moderngl.BLEND)
+        else:
             ctx.enable(moderngl.BLEND)
             ctx.blend_func = (moderngl.SRC_ALPHA, moderngl.ONE_MINUS_SRC_ALPHA, moderngl.ONE,
                               moderngl.ONE_MINUS_SRC_ALPHA)

@@ -735,7 +735,8 @@ class _DrawState:
                        and (lights[:, 0] == 1.0).all())
         black_specular = not mat[7:10].any()
         lambert = directional and black_specular and mat[15] in (BLINN_PHONG, PHONG_MODEL)
-        if self.forward and lambert and not textured:       # forward's Lambert spans
+        if self.forward and lambert and not textured:       # forward's Lambert spans (no
+            # eye positions then: forward_band reads ``eye`` only outside its Lambert path)
             dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
             return LAMBERT, dir_lights, self.constant_term()
         if self.forward or (textured and self.tex[1] != MODULATE):

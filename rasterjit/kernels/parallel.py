@@ -510,7 +510,7 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
     taps = np.empty((4, SPAN), np.int64)
     tap_w = np.empty((4, SPAN))
     trgba = np.empty((4, SPAN))
-    srgba = np.empty((4, SPAN))
+    srgba = np.zeros((4, SPAN))     # finish_span blends every lane: no garbage (denormals)
     zs = np.empty(SPAN, np.float32)
     ok = np.empty(SPAN, np.bool_)
     face_planes = np.empty(N_PLANES)
