@@ -5,8 +5,9 @@ Owns the order of OpenGL's per-fragment operations for draws the visibility-firs
 cannot do (a transparent fragment does not hide the ones behind it; a discarded one must
 not write depth): for each record of a band, in submission order, each covered pixel
 centre is depth tested against the depth buffer as it is at that moment; a fragment that
-passes is coloured (``fragment.general_fragment``, or for the untextured unlit, flat and
-Gouraud modes ``span_colors``, a span at a time), discarded when its alpha is below the
+passes is coloured (``fragment.general_fragment``; a span at a time by ``span_colors`` for
+the untextured unlit, flat and Gouraud modes, and by ``shade.lambert_rows`` for Phong with
+only directional lights and no specular), discarded when its alpha is below the
 alpha-test reference (OpenGL 2.1 §4.1.4, glAlphaFunc(GL_GEQUAL, ref): kept when
 a >= ref), then its depth is written (when depth writes are on) and its colour blended
 (``blend.py``). Coverage uses the same edge functions and exact row spans as ``raster.py``,
