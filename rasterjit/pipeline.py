@@ -735,10 +735,11 @@ class _DrawState:
                        and (lights[:, 0] == 1.0).all())
         black_specular = not mat[7:10].any()
         lambert = directional and black_specular and mat[15] in (BLINN_PHONG, PHONG_MODEL)
+        if lambert:                     # direction and Kd·I per light
+            lambert_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
         if self.forward and lambert and not textured:       # forward's Lambert spans (no
             # eye positions then: forward_band reads ``eye`` only outside its Lambert path)
-            dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
-            return LAMBERT, dir_lights, self.constant_term()
+            return LAMBERT, lambert_lights, self.constant_term()
         if self.forward or (textured and self.tex[1] != MODULATE):
             return self.mode, dir_lights, rgba
         if self.mode == UNLIT and not textured:
@@ -746,7 +747,7 @@ class _DrawState:
             return (UNLIT_COLORS if has_colors else CONSTANT), dir_lights, rgba
         if lambert:
             rgba = self.constant_term()
-            dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
+            dir_lights = lambert_lights
             if textured:                # the part of rgba the texture does not modulate
                 self.lambert_rest = np.zeros(4)
                 self.lambert_rest[:3] = mat[11:14] + (0.0 if mat[14] != 0.0
