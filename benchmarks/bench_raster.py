@@ -96,8 +96,9 @@ def test_blending(benchmark, case):
     blended: ``fragments``). Unlit with grey vertex colours blended "over", against
     llvmpipe's glBlendFuncSeparate(SRC_ALPHA, ONE_MINUS_SRC_ALPHA, ONE,
     ONE_MINUS_SRC_ALPHA) in the same run; Phong with the one directional light (Lambert:
-    the deferred Lambert kernel's spans) and with a Blinn-Phong specular (the general
-    per-fragment lighting); "add"; an alpha test (depth writes on)."""
+    the deferred Lambert kernel's spans) and with a Blinn-Phong specular (those spans and
+    the deferred Blinn-Phong kernel's ``blinn_run``); "add"; an alpha test (depth writes
+    on)."""
     benchmark.group = "blending: the fill case, alpha 0.5"
     pipe = fill_pipe()
     mesh = fill_mesh()

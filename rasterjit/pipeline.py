@@ -659,13 +659,23 @@ class _DrawState:
 
     def forward_stage(self):
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
+        ray, eye = self.specular_view()
         return self.run(
             parallel.forward_stage, self.items, self.band_start, *self.records,
             self.pipe.depth.reshape(-1), self.pipe.color.reshape(-1), self.width, self.height,
             self.state, self.alpha_ref, self.mode, self.mesh.faces, self.clip, self.eye, normals,
             self.colors, self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest,
             self.uvs, self.material, self.lights, self.light_model, self.texels, self.table,
-            self.tex, self.variant == LAMBERT, self.dir_lights, self.rgba)
+            self.tex, self.variant in (LAMBERT, BLINN), self.dir_lights, self.rgba, ray, eye,
+            self.material[10], self.whole_shininess)
+
+    def specular_view(self):
+        """Where the directional kernels take the view vector for a Blinn-Phong specular:
+        (the pixel rays, None) for a perspective projection, (None, the eye-space vertices)
+        for any other; (None, None) when the variant is not BLINN (no specular)."""
+        if self.variant != BLINN:
+            return None, None
+        return (self.view_ray, None) if self.view_ray is not None else (None, self.eye)
 
     def shade_stage(self):
         """Colour the visible pixels with this draw's kernel variant (one worker kernel each)."""
@@ -681,9 +691,7 @@ class _DrawState:
             run(parallel.shade_stage_unlit_colors, ids, spans, width, height, faces, clip,
                 self.colors, color)
         elif variant in (LAMBERT, BLINN):
-            # Lambert: both None; Blinn-Phong: the pixel rays, or the eye-space vertices
-            ray = self.view_ray if variant == BLINN else None
-            eye = self.eye if variant == BLINN and ray is None else None
+            ray, eye = self.specular_view()
             run(parallel.shade_stage_directional, ids, spans, width, height, faces, clip,
                 normals, ray, eye, self.dir_lights, self.rgba, self.material[10],
                 self.whole_shininess, color)
@@ -737,9 +745,19 @@ class _DrawState:
         lambert = directional and black_specular and mat[15] in (BLINN_PHONG, PHONG_MODEL)
         if lambert:                     # direction and Kd·I per light
             lambert_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7]), axis=1)
-        if self.forward and lambert and not textured:       # forward's Lambert spans (no
-            # eye positions then: forward_band reads ``eye`` only outside its Lambert path)
-            return LAMBERT, lambert_lights, self.constant_term()
+        blinn = directional and not lambert and not textured and mat[15] == BLINN_PHONG
+        if blinn:
+            # Lambert plus a Blinn-Phong specular: also Ks·I per light; the shininess as a
+            # whole number for the power by squaring (< 256), else -1
+            blinn_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7],
+                                           mat[7:10] * lights[:, 4:7]), axis=1)
+            s = mat[10]
+            self.whole_shininess = int(s) if s == int(s) and s < 256 else -1
+        if self.forward and (lambert or blinn) and not textured:
+            # forward's directional spans (no eye positions for LAMBERT, nor for BLINN with
+            # pixel rays: forward_band reads ``eye`` only outside its directional path)
+            return ((LAMBERT, lambert_lights, self.constant_term()) if lambert
+                    else (BLINN, blinn_lights, self.constant_term()))
         if self.forward or (textured and self.tex[1] != MODULATE):
             return self.mode, dir_lights, rgba
         if self.mode == UNLIT and not textured:
@@ -754,15 +772,8 @@ class _DrawState:
                                                          else mat[0:3] * self.ambient[:3])
                 return LAMBERT_TEXTURED, dir_lights, rgba
             return LAMBERT, dir_lights, rgba
-        if directional and not textured and mat[15] == BLINN_PHONG:
-            # Lambert plus a Blinn-Phong specular; the shininess as a whole number for the
-            # power by squaring (< 256), else -1
-            rgba = self.constant_term()
-            dir_lights = np.concatenate((lights[:, 1:4], mat[3:6] * lights[:, 4:7],
-                                         mat[7:10] * lights[:, 4:7]), axis=1)
-            s = mat[10]
-            self.whole_shininess = int(s) if s == int(s) and s < 256 else -1
-            return BLINN, dir_lights, rgba
+        if blinn:
+            return BLINN, blinn_lights, self.constant_term()
         if self.mode == PHONG and not has_colors and not textured:
             return PHONG_RUNS, dir_lights, rgba
         return self.mode, dir_lights, rgba

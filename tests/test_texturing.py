@@ -321,23 +321,33 @@ def test_forward_path_equals_deferred_path_for_opaque_draws():
 
 
 @pytest.mark.parametrize("shading", ["unlit", "unlit, vertex colours", "flat", "gouraud",
-                                     "phong, directional light", "phong, point light"])
+                                     "phong, directional light", "phong, point light",
+                                     "phong, Blinn-Phong", "phong, Blinn-Phong, s = 12.5",
+                                     "phong, Blinn-Phong, ortho"])
 def test_untextured_forward_path_equals_deferred_path_for_opaque_draws(shading):
     """The forward path's span kernels (``forward.span_colors``, and for Phong with only
-    directional lights the deferred Lambert kernel's ``lambert_rows``) give an opaque draw
-    what the deferred path gives it, bit for bit, blended "over" at alpha 1 or alpha
-    tested; unlit vertex colours are interpolated as weights there and as a ratio of planes
-    here (within 1e-6). Spheres of 2k and 20k triangles: runs of one to 60 pixels."""
+    directional lights the deferred directional kernel's ``lambert_rows``, with
+    ``blinn_run`` for a specular) give an opaque draw what the deferred path gives it, bit
+    for bit, blended "over" at alpha 1 or alpha tested; unlit vertex colours are
+    interpolated as weights there and as a ratio of planes here (within 1e-6). Spheres of
+    2k and 20k triangles: runs of one to 60 pixels. Blinn-Phong takes its view vectors
+    from the pixel rays in perspective and from eye-space positions in ortho, and its
+    power by squaring for a whole shininess and from ``pow`` otherwise."""
     for n in (2000, 20_000):
         mesh = rj.shapes.sphere_with_triangles(n)
         if shading == "unlit, vertex colours":
             mesh = rj.Mesh(mesh.vertices, mesh.faces,
                            colors=np.c_[np.abs(mesh.vertices), np.ones(mesh.n_vertices)])
         pipe = lit_pipe(160, 120)
+        if shading.endswith("ortho"):
+            pipe.projection = rj.ortho(-1.6, 1.6, -1.2, 1.2, 0.5, 10)
         if shading != "phong, point light":
             pipe.lights = [rj.AmbientLight(0.2), rj.DirectionalLight((-1, -0.5, -1)),
                            rj.DirectionalLight((1, -1, -0.5), (0.3, 0.4, 0.5))]
         material = rj.Material(diffuse=(0.9, 0.6, 0.3, 1.0))
+        if "Blinn" in shading:
+            material = rj.Material(diffuse=(0.9, 0.6, 0.3, 1.0), specular=(0.5, 0.6, 0.7),
+                                   shininess=12.5 if shading.endswith("12.5") else 24)
         mode = shading.split(",")[0]
         pipe.draw(mesh, material, shading=mode)                              # deferred
         deferred = pipe.color.copy(), pipe.depth.copy()

@@ -20,7 +20,7 @@ import numpy as np
 from .._jit import fragment_kernel, inline_kernel
 from .blend import BLEND_NONE, BLEND_OVER, blend_values
 from .fragment import general_face_setup, general_fragment
-from .shade import FLAT, GOURAUD, PHONG, lambert_rows, run_planes
+from .shade import FLAT, GOURAUD, PHONG, blinn_run, lambert_rows, run_planes
 from .texture import SPAN, sample_span
 from .interp import HALF, SUBPIXEL
 from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
@@ -133,14 +133,17 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                  depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                  ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black, taps, tap_w,
-                 trgba, srgba, zs, ok, lambert, dir_lights, lambert_rgba, face_planes, lit32):
+                 trgba, srgba, zs, ok, lambert, dir_lights, lambert_rgba, ray, spec_eye,
+                 shininess, whole, face_planes, lit32, spec):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
     ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN), ``zs``
     (SPAN,) float32, ``ok`` (SPAN,) bool, ``face_planes`` (N_PLANES,), ``lit32`` (3, SPAN +
-    LANES) of the colour's dtype). ``lambert``: Phong shading is the deferred Lambert
-    variant's (``dir_lights``, ``lambert_rgba``: ``shade.lambert_rows``, the same values as
-    an opaque draw), else ``general_fragment``'s. A row's covered run goes in spans of ``SPAN``
+    LANES) of the colour's dtype, ``spec`` (SPAN + LANES,)). ``lambert``: Phong shading is
+    the deferred directional variants' (``dir_lights``, ``lambert_rgba``:
+    ``shade.lambert_rows``; then, when ``ray`` or ``spec_eye`` is not None, each light's
+    Blinn-Phong term, ``shade.blinn_run`` with ``shininess`` and ``whole``: the same values
+    as an opaque draw), else ``general_fragment``'s. A row's covered run goes in spans of ``SPAN``
     pixels: the span's fragments are depth tested first (``span_depths``: a triangle's own
     fragments never overlap, so testing them before writing any is the same as one by
     one); a span none passed is done. Then the texture is sampled over it
@@ -170,7 +173,7 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
             general_face_setup(mode, face, faces, clip, eye, colors, has_colors, uvs, material,
                                lights, ambient, tex, adj, planes, lit, base, black)
             if lambert:
-                run_planes(faces, clip, normals, None, face, face_planes)
+                run_planes(faces, clip, normals, spec_eye, face, face_planes)
         za, zx, zy = rec_z[rec, 0], rec_z[rec, 1], rec_z[rec, 2]
         tiny = rec_box[rec, 1] - rec_box[rec, 0] < TINY_COLUMNS
         for r in range(max(row_min, rec_box[rec, 2]), min(row_max, rec_box[rec, 3]) + 1):
@@ -196,6 +199,12 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                 elif lambert:
                     lambert_rows(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, dir_lights,
                                  lambert_rgba)
+                    if ray is not None or spec_eye is not None:
+                        for li in range(dir_lights.shape[0]):
+                            blinn_run(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, ray,
+                                      spec_eye, dir_lights[li, 0], dir_lights[li, 1],
+                                      dir_lights[li, 2], dir_lights[li, 6], dir_lights[li, 7],
+                                      dir_lights[li, 8], shininess, whole, spec)
                     for k in range(n):
                         srgba[0, k] = lit32[0, k]
                         srgba[1, k] = lit32[1, k]

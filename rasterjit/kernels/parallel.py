@@ -495,7 +495,8 @@ def shade_general_stage(t, n_workers, ids, spans, width, height, mode, faces, cl
 def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                   depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                   normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                  ambient, texels, table, tex, lambert, dir_lights, lambert_rgba):
+                  ambient, texels, table, tex, lambert, dir_lights, lambert_rgba, ray, spec_eye,
+                  shininess, whole):
     """Forward rendering (blending, alpha test), each band's records in submission order;
     returns the fragments written."""
     n_bands = band_start.shape[0] - 1
@@ -515,6 +516,7 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
     ok = np.empty(SPAN, np.bool_)
     face_planes = np.empty(N_PLANES)
     lit32 = np.empty((3, SPAN + LANES), color.dtype)
+    spec = np.empty(SPAN + LANES)
     for band in range(t, n_bands, n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
@@ -524,5 +526,6 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                                 colors, has_colors, vertex_rgba, vertex_rest, uvs, material,
                                 lights, ambient, texels, table, tex, edges, adj, planes, lit,
                                 base, rgba, black, taps, tap_w, trgba, srgba, zs, ok,
-                                lambert, dir_lights, lambert_rgba, face_planes, lit32)
+                                lambert, dir_lights, lambert_rgba, ray, spec_eye, shininess,
+                                whole, face_planes, lit32, spec)
     return written
