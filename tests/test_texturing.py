@@ -328,8 +328,7 @@ def test_untextured_forward_path_equals_deferred_path_for_opaque_draws(shading):
     """The forward path's span kernels (``forward.span_colors``, and for Phong with only
     directional lights the deferred directional kernel's ``lambert_rows``, with
     ``blinn_run`` for a specular) give an opaque draw what the deferred path gives it, bit
-    for bit, blended "over" at alpha 1 or alpha tested; unlit vertex colours are
-    interpolated as weights there and as a ratio of planes here (within 1e-6). Spheres of
+    for bit, blended "over" at alpha 1 or alpha tested. Spheres of
     2k and 20k triangles: runs of one to 60 pixels. Blinn-Phong takes its view vectors
     from the pixel rays in perspective and from eye-space positions in ortho, and its
     power by squaring for a whole shininess and from ``pow`` otherwise."""
@@ -356,10 +355,7 @@ def test_untextured_forward_path_equals_deferred_path_for_opaque_draws(shading):
             pipe.clear()
             pipe.draw(mesh, material, shading=mode, **state)                 # forward
             assert np.array_equal(pipe.depth, deferred[1])
-            if shading == "unlit, vertex colours":
-                np.testing.assert_allclose(pipe.color, deferred[0], atol=1e-6)
-            else:
-                assert np.array_equal(pipe.color, deferred[0]), (shading, state)
+            assert np.array_equal(pipe.color, deferred[0]), (shading, state)
 
 
 def test_forward_output_is_identical_with_one_and_two_threads():

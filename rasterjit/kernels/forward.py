@@ -20,7 +20,8 @@ import numpy as np
 from .._jit import fragment_kernel, inline_kernel
 from .blend import BLEND_NONE, BLEND_OVER, blend_values
 from .fragment import general_face_setup, general_fragment
-from .shade import FLAT, GOURAUD, PHONG, blinn_run, lambert_rows, run_planes
+from .shade import (FLAT, GOURAUD, PHONG, UNLIT, blinn_run, color_planes_row,
+                    face_attribute_planes, lambert_rows, plane_rgba, run_planes)
 from .texture import SPAN, sample_span
 from .interp import HALF, SUBPIXEL
 from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
@@ -76,11 +77,13 @@ def interpolate_span(vals, four, i0, i1, i2, adj, c0, n, width, yn, out):
 
 @inline_kernel
 def span_colors(mode, f, c0, n, width, yn, faces, colors, has_colors, vertex_rgba, material,
-                adj, lit, out):
-    """``general_fragment``'s rgba of the untextured unlit, flat and Gouraud modes for the
-    ``n`` pixels from column ``c0`` of a row (``yn`` its NDC y) of face ``f`` into ``out``
-    (4, SPAN): the same operations in the same order (bit-identical), as straight loops
-    over the span that LLVM vectorizes."""
+                adj, lit, coef, out):
+    """The rgba of the untextured unlit, flat and Gouraud modes for the ``n`` pixels from
+    column ``c0`` of a row (``yn`` its NDC y) of face ``f`` into ``out`` (4, SPAN), as
+    straight loops over the span that LLVM vectorizes: ``general_fragment``'s operations
+    in its order (bit-identical), except for unlit vertex colours, which are the deferred
+    kernel's (``shade.shade_rows_unlit_colors``: the face's colour planes ``coef``, from
+    ``face_attribute_planes``; bit-identical to an opaque draw)."""
     if mode == FLAT:
         for k in range(n):
             for ch in range(4):
@@ -88,9 +91,16 @@ def span_colors(mode, f, c0, n, width, yn, faces, colors, has_colors, vertex_rgb
     elif mode == GOURAUD:
         interpolate_span(vertex_rgba, True, faces[f, 0], faces[f, 1], faces[f, 2], adj, c0, n,
                          width, yn, out)
-    elif has_colors:
-        interpolate_span(colors, colors.shape[1] > 3, faces[f, 0], faces[f, 1], faces[f, 2],
-                         adj, c0, n, width, yn, out)
+    elif has_colors:                        # shade_rows_unlit_colors' planes (``coef``)
+        four = colors.shape[1] > 3
+        p = color_planes_row(coef, 4 if four else 3, yn)
+        sx = 2.0 / width
+        for k in range(n):
+            cr, cg, cb, ca = plane_rgba(p, (c0 + k + 0.5) * sx - 1.0, four)
+            out[0, k] = cr
+            out[1, k] = cg
+            out[2, k] = cb
+            out[3, k] = ca
     else:
         for k in range(n):
             for ch in range(4):
@@ -134,12 +144,13 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                  ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black, taps, tap_w,
                  trgba, srgba, zs, ok, lambert, dir_lights, lambert_rgba, ray, spec_eye,
-                 shininess, whole, face_planes, lit32, spec):
+                 shininess, whole, face_planes, lit32, spec, coef, coef_adj):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
     ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN), ``zs``
     (SPAN,) float32, ``ok`` (SPAN,) bool, ``face_planes`` (N_PLANES,), ``lit32`` (3, SPAN +
-    LANES) of the colour's dtype, ``spec`` (SPAN + LANES,)). ``lambert``: Phong shading is
+    LANES) of the colour's dtype, ``spec`` (SPAN + LANES,), ``coef`` (5, 3) and
+    ``coef_adj`` (3, 3) for unlit vertex colours). ``lambert``: Phong shading is
     the deferred directional variants' (``dir_lights``, ``lambert_rgba``:
     ``shade.lambert_rows``; then, when ``ray`` or ``spec_eye`` is not None, each light's
     Blinn-Phong term, ``shade.blinn_run`` with ``shininess`` and ``whole``: the same values
@@ -158,6 +169,7 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
     alpha_test = state[3] != 0
     spans_fast = not textured and mode != PHONG
     lambert = lambert and mode == PHONG and not textured
+    unlit_colors = spans_fast and mode == UNLIT and has_colors
     written = 0
     last = -1
     for i in range(i0, i1):
@@ -174,6 +186,9 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                                lights, ambient, tex, adj, planes, lit, base, black)
             if lambert:
                 run_planes(faces, clip, normals, spec_eye, face, face_planes)
+            if unlit_colors:
+                face_attribute_planes(clip, faces[face, 0], faces[face, 1], faces[face, 2],
+                                      colors, colors.shape[1], coef_adj, coef)
         za, zx, zy = rec_z[rec, 0], rec_z[rec, 1], rec_z[rec, 2]
         tiny = rec_box[rec, 1] - rec_box[rec, 0] < TINY_COLUMNS
         for r in range(max(row_min, rec_box[rec, 2]), min(row_max, rec_box[rec, 3]) + 1):
@@ -195,7 +210,7 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                                 height, taps, tap_w, trgba)
                 if spans_fast:
                     span_colors(mode, face, c0, n, width, row_yn, faces, colors, has_colors,
-                                vertex_rgba, material, adj, lit, srgba)
+                                vertex_rgba, material, adj, lit, coef, srgba)
                 elif lambert:
                     lambert_rows(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, dir_lights,
                                  lambert_rgba)

@@ -517,6 +517,8 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
     face_planes = np.empty(N_PLANES)
     lit32 = np.empty((3, SPAN + LANES), color.dtype)
     spec = np.empty(SPAN + LANES)
+    coef = np.empty((5, 3))
+    coef_adj = np.empty((3, 3))
     for band in range(t, n_bands, n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
@@ -527,5 +529,5 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                                 lights, ambient, texels, table, tex, edges, adj, planes, lit,
                                 base, rgba, black, taps, tap_w, trgba, srgba, zs, ok,
                                 lambert, dir_lights, lambert_rgba, ray, spec_eye, shininess,
-                                whole, face_planes, lit32, spec)
+                                whole, face_planes, lit32, spec, coef, coef_adj)
     return written

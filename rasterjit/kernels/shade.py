@@ -464,15 +464,38 @@ def face_planes3(adj, values, i0, i1, i2):
             + (adj[0] + adj[3] + adj[6], adj[1] + adj[4] + adj[7], adj[2] + adj[5] + adj[8]))
 
 
+@kernel
+def color_planes_row(coef, n, yn):
+    """The planes of an unlit face's vertex colours (``face_attribute_planes`` of n = 3 or 4
+    columns: ``coef`` (5, 3)) on the row at NDC ``yn``: per channel and for the weight sum,
+    the x coefficient, the y term and the constant, the products with yn done once a
+    row (a 15-tuple for ``plane_rgba``)."""
+    return (coef[0, 0], coef[0, 1] * yn, coef[0, 2], coef[1, 0], coef[1, 1] * yn, coef[1, 2],
+            coef[2, 0], coef[2, 1] * yn, coef[2, 2], coef[3, 0], coef[3, 1] * yn, coef[3, 2],
+            coef[n, 0], coef[n, 1] * yn, coef[n, 2])        # row 3: the weights if n = 3
+
+
+@kernel
+def plane_rgba(p, xn, four):
+    """The unlit vertex colour at NDC x ``xn`` of a row (``p``: ``color_planes_row``): each
+    channel the ratio of its plane to the weight sum's, summed in the order of a pixel's
+    formula c0·xn + c1·yn + c2; alpha 1 unless ``four``. Selects only: loops of it
+    vectorize."""
+    total = p[12] * xn + p[13] + p[14]
+    scale = 1.0 / total if total != 0.0 else 1.0
+    return ((p[0] * xn + p[1] + p[2]) * scale, (p[3] * xn + p[4] + p[5]) * scale,
+            (p[6] * xn + p[7] + p[8]) * scale,
+            (p[9] * xn + p[10] + p[11]) * scale if four else 1.0)
+
+
 @fragment_kernel
 def shade_rows_unlit_colors(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
                             colors, color, adj, coef, starts):
     """Unlit with vertex colours ((V, 3) or (V, 4)), interpolated perspective-correctly;
     rows ``row_min..row_max``, columns ``col_min..col_max``. Run by run (``row_runs``): the
     planes of a run's face once (``face_attribute_planes``), then a straight loop over its
-    pixels, each channel the ratio of two planes; a row's vertices are prefetched first
-    (``prefetch_runs``). ``adj`` (3, 3), ``coef`` (5, 3) and ``starts`` (width + 1,) int64
-    are scratch."""
+    pixels (``plane_rgba``); a row's vertices are prefetched first (``prefetch_runs``).
+    ``adj`` (3, 3), ``coef`` (5, 3) and ``starts`` (width + 1,) int64 are scratch."""
     n = colors.shape[1]
     sx = 2.0 / width
     for r in range(row_min, row_max + 1):
@@ -488,22 +511,14 @@ def shade_rows_unlit_colors(row_min, row_max, col_min, col_max, ids, width, heig
                 continue
             face_attribute_planes(clip, faces[f, 0], faces[f, 1], faces[f, 2], colors, n,
                                   adj, coef)
-            # the products with yn hoisted; the sums in the order of the pixel's formula
-            # c0·xn + c1·yn + c2, so the values are those of the forward path
-            rx, ry, rc = coef[0, 0], coef[0, 1] * yn, coef[0, 2]
-            gx, gy, gc = coef[1, 0], coef[1, 1] * yn, coef[1, 2]
-            bx, by, bc = coef[2, 0], coef[2, 1] * yn, coef[2, 2]
-            ax, ay, ac = coef[3, 0], coef[3, 1] * yn, coef[3, 2]     # row 3: weights if n = 3
-            tx, ty, tc = coef[n, 0], coef[n, 1] * yn, coef[n, 2]
+            p = color_planes_row(coef, n, yn)
             run = color[4 * (r * width + c0):4 * (r * width + c1)]     # indexed from 0
             for i in range(c1 - c0):
-                xn = (c0 + i + 0.5) * sx - 1.0
-                total = tx * xn + ty + tc
-                scale = 1.0 / total if total != 0.0 else 1.0
-                run[4 * i] = (rx * xn + ry + rc) * scale
-                run[4 * i + 1] = (gx * xn + gy + gc) * scale
-                run[4 * i + 2] = (bx * xn + by + bc) * scale
-                run[4 * i + 3] = (ax * xn + ay + ac) * scale if n == 4 else 1.0
+                cr, cg, cb, ca = plane_rgba(p, (c0 + i + 0.5) * sx - 1.0, n == 4)
+                run[4 * i] = cr
+                run[4 * i + 1] = cg
+                run[4 * i + 2] = cb
+                run[4 * i + 3] = ca
 
 
 @inline_kernel
