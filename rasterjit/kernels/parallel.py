@@ -374,19 +374,18 @@ def shade_stage_phong_runs(t, n_workers, ids, spans, width, height, faces, clip,
 def shade_stage_flat(t, n_workers, ids, spans, width, height, faces, clip, eye, normals, colors,
                      has_colors, vertex_rgba, material, lights, ambient, color):
     """Flat shading with the general lighting: ``shade_rows_flat`` band by band."""
-    adj = np.empty((3, 3))
     base = np.empty(4)
-    rgba = np.empty(4)
     starts = np.empty(width + 1, np.int64)
+    runs = np.empty((2, 2, width), np.int64)
+    run_rgba = np.empty((2, width, 4))
     for band in range(t, (height + BAND_ROWS - 1) // BAND_ROWS, n_workers):
         c0, c1 = spans[band, 0], spans[band, 1]
         if c0 > c1:
             continue
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        shade_rows_flat(row_min, row_max, c0, c1, ids, width,
-                        height, faces, clip, eye, normals, colors, has_colors, vertex_rgba,
-                        material, lights, ambient, color, adj, base, rgba, starts)
+        shade_rows_flat(row_min, row_max, c0, c1, ids, width, faces, eye, colors, has_colors,
+                        material, lights, ambient, color, base, starts, runs, run_rgba)
     return 0
 
 

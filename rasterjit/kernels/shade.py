@@ -339,10 +339,11 @@ def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, fac
                normals, colors, has_colors, vertex_rgba, material, lights, ambient, color, adj,
                base, rgba, starts):
     """Colour every pixel of rows ``row_min..row_max``, columns ``col_min..col_max``, whose
-    id is a face (>= 0) into the flat (H·W·4) float32 ``color``. Per-face set-up (weights,
-    flat colour) is done once per run of pixels of the same face; the vertices of a row's
-    faces are prefetched first (``prefetch_runs``). ``adj`` (3, 3), ``base`` (4,), ``rgba``
-    (4,) and ``starts`` (width + 1,) int64 are scratch.
+    id is a face (>= 0) into the flat (H·W·4) float32 ``color`` (Gouraud and Phong; flat
+    shading has its own kernel). Per-face set-up (weights) is done once per run of pixels
+    of the same face; the vertices of a row's faces are prefetched first
+    (``prefetch_runs``). ``adj`` (3, 3), ``base`` (4,), ``rgba`` (4,) and ``starts``
+    (width + 1,) int64 are scratch.
 
     Inlined into one top-level kernel per shading mode (below), where ``mode`` is a
     constant and the branches of the other modes fold away: a mode tested per pixel made
@@ -353,9 +354,7 @@ def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, fac
         yn = 1.0 - 2.0 * (r + 0.5) / height
         row_ids = ids[r * width:(r + 1) * width]
         n_row = row_runs(row_ids, col_min, col_max, starts)
-        if mode == FLAT:
-            prefetch_runs(row_ids, starts, n_row, faces, clip, eye)
-        elif mode == GOURAUD:
+        if mode == GOURAUD:
             prefetch_runs(row_ids, starts, n_row, faces, clip, vertex_rgba)
         else:
             prefetch_runs(row_ids, starts, n_row, faces, clip, normals)
@@ -366,33 +365,61 @@ def shade_rows(row_min, row_max, col_min, col_max, ids, width, height, mode, fac
                 continue
             if f != last:
                 last = f
-                if mode == FLAT:                # one colour a face: no weights
-                    face_flat_color(faces, f, eye, colors, has_colors, material, lights,
-                                    ambient, base, rgba)
-                else:
-                    face_weights_setup(clip, faces[f, 0], faces[f, 1], faces[f, 2], adj)
-            if mode != FLAT:
-                xn = 2.0 * (c + 0.5) / width - 1.0
-                w0 = adj[0, 0] * xn + adj[0, 1] * yn + adj[0, 2]
-                w1 = adj[1, 0] * xn + adj[1, 1] * yn + adj[1, 2]
-                w2 = adj[2, 0] * xn + adj[2, 1] * yn + adj[2, 2]
-                total = w0 + w1 + w2
-                if total != 0.0:
-                    w0, w1, w2 = w0 / total, w1 / total, w2 / total
-                shade_pixel(mode, faces, f, w0, w1, w2, eye, normals, colors, has_colors,
-                            vertex_rgba, material, lights, ambient, base, rgba)
+                face_weights_setup(clip, faces[f, 0], faces[f, 1], faces[f, 2], adj)
+            xn = 2.0 * (c + 0.5) / width - 1.0
+            w0 = adj[0, 0] * xn + adj[0, 1] * yn + adj[0, 2]
+            w1 = adj[1, 0] * xn + adj[1, 1] * yn + adj[1, 2]
+            w2 = adj[2, 0] * xn + adj[2, 1] * yn + adj[2, 2]
+            total = w0 + w1 + w2
+            if total != 0.0:
+                w0, w1, w2 = w0 / total, w1 / total, w2 / total
+            shade_pixel(mode, faces, f, w0, w1, w2, eye, normals, colors, has_colors,
+                        vertex_rgba, material, lights, ambient, base, rgba)
             for ch in range(4):
                 color[4 * p + ch] = rgba[ch]
 
 
 @fragment_kernel
-def shade_rows_flat(row_min, row_max, col_min, col_max, ids, width, height, faces, clip,
-                    eye, normals, colors, has_colors, vertex_rgba, material, lights,
-                    ambient, color, adj, base, rgba, starts):
-    """``shade_rows`` for flat shading."""
-    shade_rows(row_min, row_max, col_min, col_max, ids, width, height, FLAT, faces, clip,
-               eye, normals, colors, has_colors, vertex_rgba, material, lights, ambient, color,
-               adj, base, rgba, starts)
+def shade_rows_flat(row_min, row_max, col_min, col_max, ids, width, faces, eye, colors,
+                    has_colors, material, lights, ambient, color, base, starts, runs, run_rgba):
+    """Flat shading of rows ``row_min..row_max``, columns ``col_min..col_max``, run by run
+    (``row_runs``): a run's colour is its face's (``face_flat_color``), copied from the
+    previous row's runs when the face is among them (``previous_run``, as
+    ``cached_planes`` does for Phong's planes: a face spans a few rows, and lighting it
+    again per row was most of the time), then stored along the run. Scratch: ``base``
+    (4,), ``starts`` (width + 1,) int64, ``runs`` (2, 2, width) int64 and ``run_rgba``
+    (2, width, 4): the run lists (face, end column) and colours of this row and the
+    previous one."""
+    n_prev = 0
+    for r in range(row_min, row_max + 1):
+        row_ids = ids[r * width:(r + 1) * width]
+        row_color = color[4 * r * width:4 * (r + 1) * width]
+        cur = (r - row_min) & 1
+        this = runs[cur]
+        n_runs = 0
+        k = 0
+        n_row = row_runs(row_ids, col_min, col_max, starts)
+        prefetch_runs(row_ids, starts, n_row, faces, eye, colors)
+        for j in range(n_row):
+            c, end = starts[j], starts[j + 1]
+            f = row_ids[c]
+            if f < 0:
+                continue
+            out = run_rgba[cur, n_runs]
+            k, q = previous_run(runs[1 - cur], n_prev, k, f, c)
+            if q >= 0:
+                for ch in range(4):
+                    out[ch] = run_rgba[1 - cur, q, ch]
+            else:
+                face_flat_color(faces, f, eye, colors, has_colors, material, lights, ambient,
+                                base, out)
+            this[0, n_runs] = f
+            this[1, n_runs] = end
+            n_runs += 1
+            for i in range(c, end):
+                for ch in range(4):
+                    row_color[4 * i + ch] = out[ch]
+        n_prev = n_runs
 
 
 @fragment_kernel
@@ -765,18 +792,28 @@ def cached_planes(faces, clip, normals, eye, f, c, prev_runs, n_prev, k, prev_pl
     of them that end after ``c``, from run ``k`` on. Found, its planes are copied: the
     same numbers (bit-identical) without the 18 vertex loads. Returns where the next run's
     search starts."""
+    k, j = previous_run(prev_runs, n_prev, k, f, c)
+    if j >= 0:
+        for m in range(12 if eye is None else N_PLANES):
+            out[m] = prev_planes[np.uint64(j), m]
+    else:
+        run_planes(faces, clip, normals, eye, f, out)
+    return k
+
+
+@inline_kernel
+def previous_run(prev_runs, n_prev, k, f, c):
+    """Face ``f``'s run from column ``c`` looked for among the previous row's runs
+    (``prev_runs``: face and end column of ``n_prev`` runs): the next RUN_WINDOW of them
+    that end after ``c``, from run ``k`` on. Returns (where the next run's search starts,
+    the index of the run found or -1)."""
     while k < n_prev and prev_runs[1, np.uint64(k)] <= c:
         k += 1
     stop = min(k + RUN_WINDOW, n_prev)
     j = k
     while j < stop and prev_runs[0, np.uint64(j)] != f:
         j += 1
-    if j < stop:
-        for m in range(12 if eye is None else N_PLANES):
-            out[m] = prev_planes[np.uint64(j), m]
-    else:
-        run_planes(faces, clip, normals, eye, f, out)
-    return k
+    return k, (j if j < stop else -1)
 
 
 @inline_kernel
