@@ -5,6 +5,14 @@ Run: ``python benchmarks/first_call.py [--out benchmarks/results/first_call.json
 For each function a new interpreter imports rasterjit and calls it once on a small input;
 "cold" uses an empty ``NUMBA_CACHE_DIR`` (everything the call needs is compiled), "warm" runs
 the same process again against the cache the cold run left. Import time is reported apart.
+Both may write and read Python's bytecode cache (``PYTHONDONTWRITEBYTECODE`` is dropped for
+them), as an installed package has its bytecode compiled at install time: without it every
+edited module of a source checkout is compiled again on each import (0.1 s here).
+
+The first kernel a process loads makes Numba load its CPU target, and with it
+``numba.np.arraymath``, which imports ``scipy.linalg`` when SciPy is installed (to find a
+BLAS): that import is part of every first call here; ``scipy_linalg_import_s`` says what it
+costs on its own (absent without SciPy: then the first call is that much faster).
 """
 import argparse
 import json
@@ -49,8 +57,18 @@ print(t1 - t0, t2 - t1)
 """
 
 
+SCIPY_PROGRAM = """
+import time
+import numpy
+t0 = time.perf_counter()
+import scipy.linalg
+print(time.perf_counter() - t0)
+"""
+
+
 def run(call, cache_dir):
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     out = subprocess.run([sys.executable, "-c", PROGRAM.format(call=call)], env=env,
                          capture_output=True, text=True, check=True)
     import_s, call_s = (float(x) for x in out.stdout.split())
@@ -69,10 +87,16 @@ def main():
         rows.append({"function": name, "cold_s": cold, "warm_s": warm,
                      "import_cold_s": cold_import, "import_warm_s": warm_import})
         print(f"{name:22s} cold {cold * 1e3:8.1f} ms   warm {warm * 1e3:7.1f} ms   "
-              f"(import {warm_import * 1e3:.0f} ms)", flush=True)
+              f"(import {warm_import * 1e3:.0f} ms; with it {(warm_import + warm) * 1e3:.0f} ms)",
+              flush=True)
+    scipy = subprocess.run([sys.executable, "-c", SCIPY_PROGRAM], capture_output=True,
+                           text=True)
+    scipy_s = float(scipy.stdout) if scipy.returncode == 0 else None
+    print("import scipy.linalg: " + ("not installed" if scipy_s is None
+                                     else f"{scipy_s * 1e3:.0f} ms"))
     if args.out:
         meta = {"machine": platform.processor() or platform.machine(), "cpus": os.cpu_count(),
-                "python": platform.python_version()}
+                "python": platform.python_version(), "scipy_linalg_import_s": scipy_s}
         with open(args.out, "w") as f:
             json.dump({"machine": meta, "results": rows}, f, indent=1)
 
