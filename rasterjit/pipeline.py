@@ -27,6 +27,7 @@ from .framebuffer import Framebuffer, check_threads
 from .kernels import parallel
 from .kernels.bin import BAND_ROWS, bin_offsets, mark_bands, span_pixels
 from .kernels.blend import BLEND_MODES, BLEND_NONE
+from .kernels.forward import SPEC_EYE, SPEC_NONE, SPEC_RAYS
 from .kernels.fragment import MODULATE, TEXTURE_MODES
 from .kernels.raster import DEPTH_FUNCS, DEPTH_LESS, SEGMENT, VIS_PAD, band_columns
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
@@ -660,14 +661,15 @@ class _DrawState:
     def forward_stage(self):
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         ray, eye = self.specular_view()
+        specular = SPEC_NONE if self.variant != BLINN else SPEC_RAYS if eye is None else SPEC_EYE
         return self.run(
             parallel.forward_stage, self.items, self.band_start, *self.records,
             self.pipe.depth.reshape(-1), self.pipe.color.reshape(-1), self.width, self.height,
             self.state, self.alpha_ref, self.mode, self.mesh.faces, self.clip, self.eye, normals,
             self.colors, self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest,
             self.uvs, self.material, self.lights, self.light_model, self.texels, self.table,
-            self.tex, self.variant in (LAMBERT, BLINN), self.dir_lights, self.rgba, ray, eye,
-            self.material[10], self.whole_shininess)
+            self.tex, self.variant in (LAMBERT, BLINN), self.dir_lights, self.rgba, specular,
+            np.zeros(4) if ray is None else ray, self.material[10], self.whole_shininess)
 
     def specular_view(self):
         """Where the directional kernels take the view vector for a Blinn-Phong specular:
@@ -707,9 +709,12 @@ class _DrawState:
                 self.eye, normals, self.colors, self.mesh.colors is not None, self.vertex_rgba,
                 self.vertex_rest, self.uvs, self.material, self.lights, self.light_model,
                 self.texels, self.table, self.tex, color)
+        elif variant == FLAT:
+            run(parallel.shade_stage_flat, ids, spans, width, height, faces, self.eye,
+                self.colors, self.mesh.colors is not None, self.material, self.lights,
+                self.light_model, color)
         else:
-            worker = {FLAT: parallel.shade_stage_flat, GOURAUD: parallel.shade_stage_gouraud,
-                      PHONG: parallel.shade_stage_phong}[variant]
+            worker = {GOURAUD: parallel.shade_stage_gouraud, PHONG: parallel.shade_stage_phong}[variant]
             run(worker, ids, spans, width, height, faces, clip, self.eye, normals, self.colors,
                 self.mesh.colors is not None, self.vertex_rgba, self.material, self.lights,
                 self.light_model, color)
@@ -753,11 +758,12 @@ class _DrawState:
                                            mat[7:10] * lights[:, 4:7]), axis=1)
             s = mat[10]
             self.whole_shininess = int(s) if s == int(s) and s < 256 else -1
-        if self.forward and (lambert or blinn) and not textured:
-            # forward's directional spans (no eye positions for LAMBERT, nor for BLINN with
-            # pixel rays: forward_band reads ``eye`` only outside its directional path)
-            return ((LAMBERT, lambert_lights, self.constant_term()) if lambert
-                    else (BLINN, blinn_lights, self.constant_term()))
+        if self.forward and blinn:      # forward's directional spans (no eye positions
+            # for LAMBERT, nor for BLINN with pixel rays: forward_band reads ``eye`` only
+            # outside its directional path)
+            return BLINN, blinn_lights, self.constant_term()
+        if self.forward and lambert and not textured:
+            return LAMBERT, lambert_lights, self.constant_term()
         if self.forward or (textured and self.tex[1] != MODULATE):
             return self.mode, dir_lights, rgba
         if self.mode == UNLIT and not textured:

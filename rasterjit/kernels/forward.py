@@ -7,7 +7,8 @@ not write depth): for each record of a band, in submission order, each covered p
 centre is depth tested against the depth buffer as it is at that moment; a fragment that
 passes is coloured (``fragment.general_fragment``; a span at a time by ``span_colors`` for
 the untextured unlit, flat and Gouraud modes, and by ``shade.lambert_rows`` for Phong with
-only directional lights and no specular), discarded when its alpha is below the
+only directional lights, with ``shade.blinn_lights`` for a Blinn-Phong specular: the
+deferred directional kernels' values), discarded when its alpha is below the
 alpha-test reference (OpenGL 2.1 §4.1.4, glAlphaFunc(GL_GEQUAL, ref): kept when
 a >= ref), then its depth is written (when depth writes are on) and its colour blended
 (``blend.py``). Coverage uses the same edge functions and exact row spans as ``raster.py``,
@@ -20,8 +21,11 @@ import numpy as np
 from .._jit import fragment_kernel, inline_kernel
 from .blend import BLEND_NONE, BLEND_OVER, blend_values
 from .fragment import general_face_setup, general_fragment
-from .shade import (FLAT, GOURAUD, PHONG, UNLIT, blinn_run, color_planes_row,
-                    face_attribute_planes, lambert_rows, plane_rgba, run_planes)
+from .shade import (FLAT, GOURAUD, PHONG, UNLIT, blinn_lights, color_planes_row,
+                    lambert_rows, plane_rgba, run_planes, weighted_planes)
+
+SPEC_NONE, SPEC_RAYS, SPEC_EYE = 0, 1, 2    # a directional draw's specular: none, or its
+                                            # view vectors from the pixel rays / positions
 from .texture import SPAN, sample_span
 from .interp import HALF, SUBPIXEL
 from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
@@ -46,19 +50,17 @@ def span_depths(depth, p0, n, zrow, zx, k0, depth_func, zs, ok):
 
 
 @inline_kernel
-def interpolate_span(vals, four, i0, i1, i2, adj, c0, n, width, yn, out):
-    """Rows ``i0``, ``i1``, ``i2`` of ``vals`` (RGB, or RGBA when ``four``; else alpha 1)
-    interpolated with ``general_fragment``'s weights at the ``n`` pixels from column ``c0``
-    into ``out`` (4, SPAN)."""
+def interpolate_span(vals, i0, i1, i2, adj, c0, n, width, yn, out):
+    """Rows ``i0``, ``i1``, ``i2`` of ``vals`` (RGBA) interpolated with
+    ``general_fragment``'s weights at the ``n`` pixels from column ``c0`` into ``out``
+    (4, SPAN)."""
     a0, a1, a2 = adj[0, 0], adj[0, 1] * yn, adj[0, 2]
     b0, b1, b2 = adj[1, 0], adj[1, 1] * yn, adj[1, 2]
     d0, d1, d2 = adj[2, 0], adj[2, 1] * yn, adj[2, 2]
     r0, r1, r2 = vals[i0, 0], vals[i1, 0], vals[i2, 0]
     g0, g1, g2 = vals[i0, 1], vals[i1, 1], vals[i2, 1]
     u0, u1, u2 = vals[i0, 2], vals[i1, 2], vals[i2, 2]
-    v0 = vals[i0, 3] if four else vals[i0, 0]
-    v1 = vals[i1, 3] if four else vals[i1, 0]
-    v2 = vals[i2, 3] if four else vals[i2, 0]
+    v0, v1, v2 = vals[i0, 3], vals[i1, 3], vals[i2, 3]
     for k in range(n):
         xn = 2.0 * (c0 + k + 0.5) / width - 1.0
         w0 = a0 * xn + a1 + a2
@@ -72,7 +74,7 @@ def interpolate_span(vals, four, i0, i1, i2, adj, c0, n, width, yn, out):
         out[0, k] = w0 * r0 + w1 * r1 + w2 * r2
         out[1, k] = w0 * g0 + w1 * g1 + w2 * g2
         out[2, k] = w0 * u0 + w1 * u1 + w2 * u2
-        out[3, k] = w0 * v0 + w1 * v1 + w2 * v2 if four else 1.0
+        out[3, k] = w0 * v0 + w1 * v1 + w2 * v2
 
 
 @inline_kernel
@@ -89,7 +91,7 @@ def span_colors(mode, f, c0, n, width, yn, faces, colors, has_colors, vertex_rgb
             for ch in range(4):
                 out[ch, k] = lit[0, ch]
     elif mode == GOURAUD:
-        interpolate_span(vertex_rgba, True, faces[f, 0], faces[f, 1], faces[f, 2], adj, c0, n,
+        interpolate_span(vertex_rgba, faces[f, 0], faces[f, 1], faces[f, 2], adj, c0, n,
                          width, yn, out)
     elif has_colors:                        # shade_rows_unlit_colors' planes (``coef``)
         four = colors.shape[1] > 3
@@ -143,19 +145,22 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                  depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                  ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black, taps, tap_w,
-                 trgba, srgba, zs, ok, lambert, dir_lights, lambert_rgba, ray, spec_eye,
-                 shininess, whole, face_planes, lit32, spec, coef, coef_adj):
+                 trgba, srgba, zs, ok, directional, dir_lights, directional_rgba, specular,
+                 ray, shininess, whole, face_planes, lit32, spec, coef):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
     ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN), ``zs``
     (SPAN,) float32, ``ok`` (SPAN,) bool, ``face_planes`` (N_PLANES,), ``lit32`` (3, SPAN +
-    LANES) of the colour's dtype, ``spec`` (SPAN + LANES,), ``coef`` (5, 3) and
-    ``coef_adj`` (3, 3) for unlit vertex colours). ``lambert``: Phong shading is
-    the deferred directional variants' (``dir_lights``, ``lambert_rgba``:
-    ``shade.lambert_rows``; then, when ``ray`` or ``spec_eye`` is not None, each light's
-    Blinn-Phong term, ``shade.blinn_run`` with ``shininess`` and ``whole``: the same values
-    as an opaque draw), else ``general_fragment``'s. A row's covered run goes in spans of ``SPAN``
-    pixels: the span's fragments are depth tested first (``span_depths``: a triangle's own
+    LANES) of the colour's dtype, ``spec`` (SPAN + LANES,), ``coef`` (5, 3) for unlit
+    vertex colours). ``directional``: Phong shading is the deferred directional variants'
+    (``dir_lights``, ``directional_rgba``: ``shade.lambert_rows``; then, unless
+    ``specular`` is SPEC_NONE, each light's Blinn-Phong term, ``shade.blinn_lights`` with
+    ``shininess`` and ``whole`` and the view vectors from the pixel rays ``ray`` (4,) or
+    the eye-space positions ``eye``: the same values as an opaque draw), else
+    ``general_fragment``'s. Both specular versions are in this one compiled kernel (the
+    None arguments at the two calls are pruned there): an argument None or not would
+    compile the whole of it again per version. A row's covered run goes in spans of
+    ``SPAN`` pixels: the span's fragments are depth tested first (``span_depths``: a triangle's own
     fragments never overlap, so testing them before writing any is the same as one by
     one); a span none passed is done. Then the texture is sampled over it
     (``texture.sample_span``), its fragments coloured (``span_colors``, else
@@ -168,7 +173,7 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
     blend = state[2]
     alpha_test = state[3] != 0
     spans_fast = not textured and mode != PHONG
-    lambert = lambert and mode == PHONG and not textured
+    directional = directional and mode == PHONG and not textured
     unlit_colors = spans_fast and mode == UNLIT and has_colors
     written = 0
     last = -1
@@ -184,11 +189,13 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
             last = face
             general_face_setup(mode, face, faces, clip, eye, colors, has_colors, uvs, material,
                                lights, ambient, tex, adj, planes, lit, base, black)
-            if lambert:
-                run_planes(faces, clip, normals, spec_eye, face, face_planes)
-            if unlit_colors:
-                face_attribute_planes(clip, faces[face, 0], faces[face, 1], faces[face, 2],
-                                      colors, colors.shape[1], coef_adj, coef)
+            if directional and specular == SPEC_EYE:    # with the positions' planes
+                run_planes(faces, clip, normals, eye, face, face_planes)
+            elif directional:
+                run_planes(faces, clip, normals, None, face, face_planes)
+            if unlit_colors:                    # the weights are general_face_setup's
+                weighted_planes(adj, colors, colors.shape[1], faces[face, 0], faces[face, 1],
+                                faces[face, 2], coef)
         za, zx, zy = rec_z[rec, 0], rec_z[rec, 1], rec_z[rec, 2]
         tiny = rec_box[rec, 1] - rec_box[rec, 0] < TINY_COLUMNS
         for r in range(max(row_min, rec_box[rec, 2]), min(row_max, rec_box[rec, 3]) + 1):
@@ -211,20 +218,20 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                 if spans_fast:
                     span_colors(mode, face, c0, n, width, row_yn, faces, colors, has_colors,
                                 vertex_rgba, material, adj, lit, coef, srgba)
-                elif lambert:
+                elif directional:
                     lambert_rows(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, dir_lights,
-                                 lambert_rgba)
-                    if ray is not None or spec_eye is not None:
-                        for li in range(dir_lights.shape[0]):
-                            blinn_run(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, ray,
-                                      spec_eye, dir_lights[li, 0], dir_lights[li, 1],
-                                      dir_lights[li, 2], dir_lights[li, 6], dir_lights[li, 7],
-                                      dir_lights[li, 8], shininess, whole, spec)
+                                 directional_rgba)
+                    if specular == SPEC_RAYS:
+                        blinn_lights(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, ray, None,
+                                     dir_lights, shininess, whole, spec)
+                    elif specular == SPEC_EYE:
+                        blinn_lights(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, None,
+                                     eye, dir_lights, shininess, whole, spec)
                     for k in range(n):
                         srgba[0, k] = lit32[0, k]
                         srgba[1, k] = lit32[1, k]
                         srgba[2, k] = lit32[2, k]
-                        srgba[3, k] = lambert_rgba[3]
+                        srgba[3, k] = directional_rgba[3]
                 else:
                     for k in range(n):
                         if ok[k]:

@@ -371,8 +371,8 @@ def shade_stage_phong_runs(t, n_workers, ids, spans, width, height, faces, clip,
 
 
 @kernel
-def shade_stage_flat(t, n_workers, ids, spans, width, height, faces, clip, eye, normals, colors,
-                     has_colors, vertex_rgba, material, lights, ambient, color):
+def shade_stage_flat(t, n_workers, ids, spans, width, height, faces, eye, colors, has_colors,
+                     material, lights, ambient, color):
     """Flat shading with the general lighting: ``shade_rows_flat`` band by band."""
     base = np.empty(4)
     starts = np.empty(width + 1, np.int64)
@@ -494,8 +494,8 @@ def shade_general_stage(t, n_workers, ids, spans, width, height, mode, faces, cl
 def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                   depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                   normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                  ambient, texels, table, tex, lambert, dir_lights, lambert_rgba, ray, spec_eye,
-                  shininess, whole):
+                  ambient, texels, table, tex, directional, dir_lights, directional_rgba,
+                  specular, ray, shininess, whole):
     """Forward rendering (blending, alpha test), each band's records in submission order;
     returns the fragments written."""
     n_bands = band_start.shape[0] - 1
@@ -517,7 +517,6 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
     lit32 = np.empty((3, SPAN + LANES), color.dtype)
     spec = np.empty(SPAN + LANES)
     coef = np.empty((5, 3))
-    coef_adj = np.empty((3, 3))
     for band in range(t, n_bands, n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
@@ -527,6 +526,6 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                                 colors, has_colors, vertex_rgba, vertex_rest, uvs, material,
                                 lights, ambient, texels, table, tex, edges, adj, planes, lit,
                                 base, rgba, black, taps, tap_w, trgba, srgba, zs, ok,
-                                lambert, dir_lights, lambert_rgba, ray, spec_eye, shininess,
-                                whole, face_planes, lit32, spec, coef, coef_adj)
+                                directional, dir_lights, directional_rgba, specular, ray,
+                                shininess, whole, face_planes, lit32, spec, coef)
     return written

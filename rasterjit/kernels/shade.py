@@ -50,7 +50,8 @@ LAMBERT_TEXTURED = 7        # LAMBERT with a "modulate" texture (deferred draws)
 PHONG_RUNS = 8              # Phong without vertex colours: the general lighting per pixel,
                             # the normal and position from attribute planes set up per run
 BLINN = 9                   # LAMBERT with a Blinn-Phong specular (directional lights only);
-                            # both run shade_rows_directional
+                            # both run shade_rows_directional (deferred) and lambert_rows,
+                            # with blinn_lights for BLINN, in forward.forward_band
 # reflectance models (``material[15]``), read once per lit point: the branches are uniform
 # over a draw
 REFLECTANCE_MODELS = ("blinn-phong", "phong", "oren-nayar", "cook-torrance")
@@ -464,6 +465,13 @@ def face_attribute_planes(clip, i0, i1, i2, values, n_values, adj, coef):
     Σ_v w_v (the perspective-correct weights before normalization, ``face_weights_setup``).
     An attribute at a pixel is then the ratio of two planes: no per-pixel weights."""
     face_weights_setup(clip, i0, i1, i2, adj)
+    weighted_planes(adj, values, n_values, i0, i1, i2, coef)
+
+
+@inline_kernel
+def weighted_planes(adj, values, n_values, i0, i1, i2, coef):
+    """``face_attribute_planes`` after its weights: ``coef`` from the weight rows ``adj``
+    (``face_weights_setup``) of a face with vertices ``i0``, ``i1``, ``i2``."""
     for j in range(3):
         for a in range(n_values):
             coef[a, j] = (adj[0, j] * values[i0, a] + adj[1, j] * values[i1, a]
@@ -736,6 +744,17 @@ def blinn_run(lit, c0, c1, sx, yn, planes, ray, eye, lx, ly, lz, sr, sg, sb, shi
         blue[i] += spec[i] * sb
 
 
+@inline_kernel
+def blinn_lights(lit, c0, c1, sx, yn, planes, ray, eye, dir_lights, shininess, whole, spec):
+    """``blinn_run`` for each of the directional lights ``dir_lights`` (L, 9), in order,
+    unless ``ray`` and ``eye`` are both None (Lambert: no specular)."""
+    if ray is not None or eye is not None:
+        for i in range(dir_lights.shape[0]):
+            blinn_run(lit, c0, c1, sx, yn, planes, ray, eye, dir_lights[i, 0],
+                      dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6], dir_lights[i, 7],
+                      dir_lights[i, 8], shininess, whole, spec)
+
+
 RUN_WINDOW = 3      # how many of the previous row's runs, from a run's column on, it
                     # searches for its face (a wider window finds almost nothing more)
 LONG_RUN = 8        # runs at least this long are lit on their own, vectorized along the run
@@ -965,12 +984,8 @@ def shade_rows_directional(row_min, row_max, col_min, col_max, ids, width, heigh
                 this[1, n_runs] = end
                 if end - c >= LONG_RUN:        # lit now, in ``lit`` (free until the
                     lambert_rows(lit, c, end, sx, yn, p, dir_lights, rgba)   # gathered)
-                    if ray is not None or eye is not None:
-                        for i in range(dir_lights.shape[0]):
-                            blinn_run(lit, c, end, sx, yn, p, ray, eye, dir_lights[i, 0],
-                                      dir_lights[i, 1], dir_lights[i, 2], dir_lights[i, 6],
-                                      dir_lights[i, 7], dir_lights[i, 8], shininess, whole,
-                                      attr[8])
+                    blinn_lights(lit, c, end, sx, yn, p, ray, eye, dir_lights, shininess,
+                                 whole, attr[8])
                     store_run(row_color, c, end - c, lit, rgba[3])
                 else:
                     gather_run(p, c, end, sx, yn, eye, attr, columns, gathered)
