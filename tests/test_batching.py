@@ -121,3 +121,54 @@ def test_textured_and_flat_batches_identical(monkeypatch):
                                           "model": rj.translate(0.3, 0.2, 0.5)})]
     a, b = draw_both(monkeypatch, meshes, 100)
     assert_same(a, b)
+
+
+STORED_DEPTHS = np.array([-1.0, -0.0, 0.0, 1e-30, 0.25, 0.5, 0.75, 1.0, 2.0, np.inf, np.nan],
+                         np.float32)
+
+
+def on_the_depth_planes():
+    """Triangles of an ortho frame at window depth exactly 0 (the near plane) and 1 (the
+    far one), between them, and crossing both, each drawn twice (ties) and a third time
+    later in the list."""
+    rng = np.random.default_rng(41)
+    tris = rng.uniform([-1.2, -1.2, -1.3], [1.2, 1.2, 1.3], (90, 3, 3))
+    tris[:20, :, 2] = 1.0                  # eye z = 1: the near plane of ortho(.., -1, 1)
+    tris[20:40, :, 2] = -1.0               # the far plane
+    tris = np.concatenate([tris, tris[::-1], tris[:30]])
+    return rj.Mesh(tris.reshape(-1, 3), np.arange(3 * len(tris)).reshape(-1, 3),
+                   colors=rng.uniform(0, 1, (3 * len(tris), 4)))
+
+
+@pytest.mark.parametrize("func", ["less", "lequal"])
+@pytest.mark.parametrize("batch", [1 << 40, 17])
+def test_visibility_words_equal_the_generic_depth_kernel(monkeypatch, func, batch):
+    """"less" and "lequal" with depth writes run on visibility words; every other state on
+    the generic kernel, which compares floats as OpenGL does. Both give the same colours,
+    depths (to the bit: −0.0 and NaN stay as they were where nothing passes) and fragment
+    counts, over stored depths no fragment passes (negative, NaN), that only a fragment at
+    depth 0 passes with "lequal" (±0), ordinary ones, and ones above 1 and infinite, for
+    ties between faces of the draw and with the stored values, in one batch and in
+    batches of 17 faces."""
+    monkeypatch.setattr(pipeline, "_BATCH_FACES", batch)
+    monkeypatch.setattr(pipeline, "_ONE_BATCH_MAX", 0 if batch < 100 else 1 << 22)
+    mesh = on_the_depth_planes()
+    results = []
+    for word_funcs in (pipeline._WORD_FUNCS, ()):
+        monkeypatch.setattr(pipeline, "_WORD_FUNCS", word_funcs)
+        pipe = rj.Pipeline(97, 61, background=(0.1, 0.2, 0.3, 1.0))
+        pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
+        pipe.depth_func = func
+        pipe.depth[:] = np.resize(STORED_DEPTHS, pipe.depth.shape)
+        background = pipe.color.copy()
+        fragments = pipe.draw(mesh, shading="unlit")
+        results.append((pipe.color.copy(), pipe.depth.view(np.uint32).copy(), fragments))
+    (color, depth, n), (color_ref, depth_ref, n_ref) = results
+    assert n == n_ref > 0
+    assert np.array_equal(depth, depth_ref)
+    assert np.array_equal(color, color_ref)
+    stored = np.resize(STORED_DEPTHS, depth.shape)
+    drawn = (color != background).any(axis=2)
+    assert not (drawn & ((stored < 0) | np.isnan(stored))).any()
+    assert (drawn & (stored == 0)).any() == (func == "lequal")       # ±0: only "lequal"
+    assert (drawn & (stored == 1)).sum() > 20 and (drawn & (stored > 1)).sum() > 20

@@ -188,8 +188,8 @@ def bin_stage(t, n_workers, rec_face, rec_box, n_faces, slots, offsets, items):
 
 @kernel
 def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
-                      rec_mask, depth_bits, ids, width, height, vis, bounds, spans):
-    """Depth test "less" with depth writes, a draw in one batch: each band of worker t that
+                      rec_mask, depth_bits, ids, width, height, vis, bounds, spans, lequal):
+    """Depth test "less" (or "lequal" when ``lequal``) with depth writes, a draw in one batch: each band of worker t that
     has records is copied into its visibility words ``vis[t]`` (segment bounds
     ``bounds[t]``) over the columns its records can touch, rasterized there and copied back
     into ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids``; ``spans[band]``
@@ -211,30 +211,30 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
         c0, c1 = band_columns(items, band_start[band], band_start[band + 1], rec_box)
         spans[band, 0] = c0
         spans[band, 1] = c1
-        pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds)
+        pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds, lequal)
         passed += raster_band_less(row_min, row_max, items, band_start[band],
                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
-                                   rec_box, rec_mask, vis, width, bounds, n_segments)
-        unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids)
+                                   rec_box, rec_mask, vis, width, bounds, n_segments, lequal)
+        unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids, lequal)
     return passed
 
 
 @kernel
-def pack_stage(t, n_workers, depth_bits, width, height, vis, bounds):
-    """"less" with depth writes over several batches of faces: the visibility words of every
+def pack_stage(t, n_workers, depth_bits, width, height, vis, bounds, lequal):
+    """"less" or "lequal" with depth writes over several batches of faces: the visibility words of every
     band, band b into ``vis[b]`` (bands, BAND_ROWS·width + VIS_PAD) and its segment bounds
     ``bounds[b]``, once before the first batch."""
     for band in range(t, vis.shape[0], n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         pack_words(depth_bits, row_min * width, (row_max - row_min + 1) * width, vis[band],
-                   bounds[band])
+                   bounds[band], lequal)
     return 0
 
 
 @kernel
 def raster_stage_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z,
-                       rec_box, rec_mask, width, height, vis, bounds):
+                       rec_box, rec_mask, width, height, vis, bounds, lequal):
     """One batch of a draw into the words ``pack_stage`` filled (the worker's bands that
     have records). The words carry the real face ids, so after all batches they hold what
     one pass over all records would. Returns the fragments that passed."""
@@ -249,12 +249,12 @@ def raster_stage_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy
         passed += raster_band_less(row_min, row_max, items, band_start[band],
                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
                                    rec_box, rec_mask, vis[band], width, bounds[band],
-                                   n_segments)
+                                   n_segments, lequal)
     return passed
 
 
 @kernel
-def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height, touched):
+def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height, touched, lequal):
     """After the last batch: the words of every band a batch had records in (``touched``)
     back into ``depth_bits`` and ``ids``."""
     for band in range(t, vis.shape[0], n_workers):
@@ -263,7 +263,7 @@ def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height, touched):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         unpack_words(vis[band], row_min * width, (row_max - row_min + 1) * width, depth_bits,
-                     ids)
+                     ids, lequal)
     return 0
 
 

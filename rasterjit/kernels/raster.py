@@ -6,7 +6,7 @@ vertices (Pineda 1988) with the left/bottom rule of DESIGN.md folded into a per-
 a centre is inside when ``E_i − bias_i ≥ 0`` for all three edges. Paths by box size
 (DESIGN.md, measured lessons):
 
-* small triangles (box at most 2x2, "less" with depth writes): setup already found which
+* small triangles (box at most 2x2, visibility words): setup already found which
   centres they cover (``rec_mask``, from ``setup.setup_lanes``), so only those centres are
   depth tested;
 * tiny triangles (bounding box at most ``TINY_COLUMNS`` wide): every centre of the box is
@@ -24,9 +24,10 @@ Window depth is clamped to [0, 1] and compared in float32, as the depth buffer h
 The shading pass (``shade``) later colours every pixel whose id this draw wrote.
 
 Depth functions use OpenGL's order (glDepthFunc): 0 never, 1 less, 2 equal, 3 lequal,
-4 greater, 5 notequal, 6 gequal, 7 always. "less" with depth writes, the common state, has
-its own kernels (llvmpipe-style variant selection) working on visibility words; every other
-state runs the generic kernel on the depth and id buffers directly.
+4 greater, 5 notequal, 6 gequal, 7 always. "less" with depth writes, the common state, and
+"lequal" with depth writes have their own kernels (llvmpipe-style variant selection)
+working on visibility words; every other state runs the generic kernel on the depth and id
+buffers directly.
 
 Visibility words (DESIGN.md, measured lessons): for "less" with depth writes a band is
 first copied into a per-worker buffer of 64-bit words ``depth key << 32 | (id + 1)``, where
@@ -43,6 +44,14 @@ A draw in one batch packs and unpacks only the columns its band's records can to
 frame costs its own columns, not the rows'.
 The values are those of the generic kernel bit for bit: the same depth arithmetic, the
 same comparison.
+
+"lequal" with depth writes uses the same words with the low half turned round: a face's
+is ``LEQUAL_TOP − id`` (a later face is lower: it wins a tie) and a stored depth's is all
+ones (any fragment of this draw at that depth is lower: it passes, as z <= stored says),
+so the one unsigned ``min`` is "lequal"'s test. A stored depth no fragment can pass
+(negative, NaN) is the word 0 there; −0.0 and +0.0 are key 0, which a fragment at depth
+0 passes. Unpacking knows a drawn pixel by a low half that is neither 0 nor the stored
+one's.
 
 Wide triangles (box at least ``WIDE_COLUMNS`` wide) also keep, per 64-column segment of
 each row, an upper bound of the words there (one level of a hierarchical z-buffer, Greene,
@@ -65,6 +74,7 @@ from .interp import HALF, SUBPIXEL, edge_bias
 
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
 DEPTH_LESS = 1
+DEPTH_LEQUAL = 3
 TINY_COLUMNS = 8
 VIS_PAD = 8                                 # words past a band buffer's rows (tiny lanes)
 SEGMENT_SHIFT = 6                           # row segments of 64 columns carry a word bound
@@ -75,6 +85,8 @@ ONE_BITS = np.int32(0x3F800000)             # float32 1.0
 INF_BITS = np.int32(0x7F800000)             # float32 +inf
 WORD_SHIFT = np.uint64(32)
 LOW_MASK = np.uint64(0xFFFFFFFF)
+LEQUAL_TOP = np.int64(0xFFFFFFFE)           # "lequal": a face's low word is this − id
+NEG_ZERO_BITS = np.int32(-0x80000000)       # float32 −0.0
 RECORD_AHEAD = 16                           # records prefetched this far ahead in a band
 
 
@@ -245,7 +257,7 @@ def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_f
                             rec_box, depth, ids, width, depth_func, depth_write, e)
 
 
-# --- "less" with depth writes: visibility words ------------------------------------------
+# --- "less" and "lequal" with depth writes: visibility words -----------------------------
 @kernel
 def depth_word(z, idp1):
     """The visibility word of a fragment at window depth ``z`` (float64, unclamped) of the
@@ -443,11 +455,11 @@ def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
 
 @fragment_kernel
 def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                     rec_box, rec_mask, vis, width, bounds, n_segments):
+                     rec_box, rec_mask, vis, width, bounds, n_segments, lequal):
     """Rasterize records ``items[i0:i1]`` into the visibility words ``vis`` of rows
     ``row_min..row_max`` (row-major from ``row_min``; ``pack_words`` filled them and their
-    segment ``bounds``) with depth test "less" and depth writes on. Returns fragments that
-    passed."""
+    segment ``bounds``) with depth test "less", or "lequal" when ``lequal``, and depth
+    writes on. Returns fragments that passed."""
     passed = 0
     for i in range(i0, i1):
         k = np.uint64(items[i])             # unsigned: no negative-index checks
@@ -464,7 +476,8 @@ def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
         box_r1 = rec_box[k, 3]
         r0 = max(row_min, box_r0)
         r1 = min(row_max, box_r1)
-        idp1 = np.uint64(rec_face[k] + 1)
+        face = np.int64(rec_face[k])
+        idp1 = np.uint64(LEQUAL_TOP - face if lequal else face + 1)     # the low word
         za = rec_z[k, 0]
         zx = rec_z[k, 1]
         zy = rec_z[k, 2]
@@ -498,48 +511,57 @@ def band_columns(items, i0, i1, rec_box):
 
 
 @kernel
-def pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds):
+def pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds, lequal):
     """``pack_words`` for columns ``c0..c1`` of rows ``row_min..row_max`` only (the words of
     the other columns are left as they are: no record of the band reaches them)."""
     for r in range(row_min, row_max + 1):
         pack_words(depth_bits, r * width + c0, c1 - c0 + 1, vis[(r - row_min) * width + c0:],
-                   bounds[:0])
+                   bounds[:0], lequal)
     for s in range(bounds.shape[0]):
         bounds[s] = NO_WORD
 
 
 @kernel
-def unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids):
+def unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids, lequal):
     """``unpack_words`` for columns ``c0..c1`` of rows ``row_min..row_max`` (the ids of the
     rows' other columns are left as they are: the shading does not look at them)."""
     for r in range(row_min, row_max + 1):
         p0 = r * width + c0
-        unpack_words(vis[(r - row_min) * width + c0:], p0, c1 - c0 + 1, depth_bits, ids)
+        unpack_words(vis[(r - row_min) * width + c0:], p0, c1 - c0 + 1, depth_bits, ids,
+                     lequal)
 
 
 @kernel
-def pack_words(depth_bits, p0, n, vis, bounds):
+def pack_words(depth_bits, p0, n, vis, bounds, lequal):
     """Visibility words of the depth buffer's pixels ``p0..p0+n-1`` (``depth_bits``: the
-    float32 depth buffer viewed as int32) into ``vis[:n]``: key << 32 with id + 1 = 0; the
-    key is the depth's bit pattern when a fragment can pass it (0 < depth <= inf), else 0.
-    Every segment bound in ``bounds`` becomes unknown (``NO_WORD``)."""
+    float32 depth buffer viewed as int32) into ``vis[:n]``: key << 32 with the stored low
+    half (0 for "less", all ones for "lequal"); the key is the depth's bit pattern when a
+    fragment can pass it ("less": 0 < depth <= inf; "lequal": also ±0, key 0), else the
+    word is 0. Every segment bound in ``bounds`` becomes unknown (``NO_WORD``)."""
     src = depth_bits[p0:p0 + n]
+    low = LOW_MASK if lequal else np.uint64(0)
     for p in range(n):
         bits = src[p]
-        ok = (bits > 0) & (bits <= INF_BITS)
-        vis[p] = (np.uint64(bits) << WORD_SHIFT) if ok else np.uint64(0)
+        positive = (bits > 0) & (bits <= INF_BITS)
+        zero = lequal & ((bits == 0) | (bits == NEG_ZERO_BITS))
+        key = np.uint64(bits if positive else 0)
+        vis[p] = ((key << WORD_SHIFT) | low) if positive | zero else np.uint64(0)
     for s in range(bounds.shape[0]):
         bounds[s] = NO_WORD
 
 
 @kernel
-def unpack_words(vis, p0, n, depth_bits, ids):
-    """Back from ``vis[:n]`` to pixels ``p0..p0+n-1``: the id (-1 where this draw drew
-    nothing) and, where it drew, the depth."""
+def unpack_words(vis, p0, n, depth_bits, ids, lequal):
+    """Back from ``vis[:n]`` (packed with the same ``lequal``) to pixels ``p0..p0+n-1``: the
+    id (-1 where this draw drew nothing: the low half 0 or the stored one's) and, where it
+    drew, the depth."""
     dst = depth_bits[p0:p0 + n]
     out = ids[p0:p0 + n]
+    stored = LOW_MASK if lequal else np.uint64(0)
     for p in range(n):
         word = vis[p]
-        idp1 = np.int32(word & LOW_MASK)
-        out[p] = idp1 - 1
-        dst[p] = np.int32(word >> WORD_SHIFT) if idp1 != 0 else dst[p]
+        low = word & LOW_MASK
+        drawn = (low != 0) & (low != stored)
+        face = np.int64(LEQUAL_TOP - np.int64(low)) if lequal else np.int64(low) - 1
+        out[p] = np.int32(face) if drawn else np.int32(-1)
+        dst[p] = np.int32(word >> WORD_SHIFT) if drawn else dst[p]
