@@ -721,7 +721,8 @@ class _DrawState:
                 self.colors, self.mesh.colors is not None, self.material, self.lights,
                 self.light_model, color)
         else:
-            worker = {GOURAUD: parallel.shade_stage_gouraud, PHONG: parallel.shade_stage_phong}[variant]
+            worker = {GOURAUD: parallel.shade_stage_gouraud,
+                      PHONG: parallel.shade_stage_phong}[variant]
             run(worker, ids, spans, width, height, faces, clip, self.eye, normals, self.colors,
                 self.mesh.colors is not None, self.vertex_rgba, self.material, self.lights,
                 self.light_model, color)

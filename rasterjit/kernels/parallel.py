@@ -189,13 +189,13 @@ def bin_stage(t, n_workers, rec_face, rec_box, n_faces, slots, offsets, items):
 @kernel
 def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                       rec_mask, depth_bits, ids, width, height, vis, bounds, spans, lequal):
-    """Depth test "less" (or "lequal" when ``lequal``) with depth writes, a draw in one batch: each band of worker t that
-    has records is copied into its visibility words ``vis[t]`` (segment bounds
-    ``bounds[t]``) over the columns its records can touch, rasterized there and copied back
-    into ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids``; ``spans[band]``
-    receives those columns (c0, c1), or (1, 0) for a band without records, which is left
-    alone. The other ids are not this draw's: the shading skips them. Returns the fragments
-    that passed the depth test."""
+    """Depth test "less" (or "lequal" when ``lequal``) with depth writes, a draw in one
+    batch: each band of worker t that has records is copied into its visibility words
+    ``vis[t]`` (segment bounds ``bounds[t]``) over the columns its records can touch,
+    rasterized there and copied back into ``depth_bits`` (the float32 depth buffer viewed
+    as int32) and ``ids``; ``spans[band]`` receives those columns (c0, c1), or (1, 0) for a
+    band without records, which is left alone. The other ids are not this draw's: the
+    shading skips them. Returns the fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     n_segments = bounds.shape[1] // BAND_ROWS
     vis = vis[t]
@@ -221,9 +221,9 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
 
 @kernel
 def pack_stage(t, n_workers, depth_bits, width, height, vis, bounds, lequal):
-    """"less" or "lequal" with depth writes over several batches of faces: the visibility words of every
-    band, band b into ``vis[b]`` (bands, BAND_ROWS·width + VIS_PAD) and its segment bounds
-    ``bounds[b]``, once before the first batch."""
+    """"less" or "lequal" with depth writes over several batches of faces: the visibility
+    words of every band, band b into ``vis[b]`` (bands, BAND_ROWS·width + VIS_PAD) and its
+    segment bounds ``bounds[b]``, once before the first batch."""
     for band in range(t, vis.shape[0], n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
