@@ -527,17 +527,21 @@ class _DrawState:
         self.vertex_rgba = np.zeros((0, 4))
         self.vertex_rest = np.zeros((0, 4))
         if self.mode == GOURAUD:
+            mat = self.material        # Lambert: directional lights, no specular
+            lambert = bool((self.lights[:, 0] == 1.0).all() and not mat[7:10].any()
+                           and mat[15] in (BLINN_PHONG, PHONG_MODEL))
             self.vertex_rgba = self._buffer("vertex_rgba", (n, 4))
             self.run(parallel.lighting_stage, self.eye, self.eye_normals, self.colors,
                      self.mesh.colors is not None, self.material, self.lights,
-                     self.light_model, self.vertex_rgba, self.chunks, items=(n, _MIN_VERTICES))
+                     self.light_model, self.vertex_rgba, self.chunks, lambert,
+                     items=(n, _MIN_VERTICES))
             if self.tex[0] != 0:         # lit without the diffuse colour (kernels/fragment.py)
                 black = self.material.copy()
                 black[3:6] = 0.0
                 self.vertex_rest = self._buffer("vertex_rest", (n, 4))
                 self.run(parallel.lighting_stage, self.eye, self.eye_normals, self.colors,
                          False, black, self.lights, self.light_model, self.vertex_rest,
-                         self.chunks, items=(n, _MIN_VERTICES))
+                         self.chunks, lambert, items=(n, _MIN_VERTICES))
 
     def setup_stage(self, f0, f1):
         """Set up faces ``f0..f1-1`` (a batch: the records hold one batch at a time)."""

@@ -683,3 +683,36 @@ def test_showcase_microfacet_row_goes_from_glossy_to_rough():
     img = render_scene(os.path.join(root, "scenes", "showcase.toml"), width=500, height=260)
     peaks = [img[150:230, x0:x0 + 90].max() for x0 in (8, 106, 205, 303, 400)]
     assert all(a > b for a, b in zip(peaks, peaks[1:])), peaks
+
+
+@pytest.mark.parametrize("colors", [None, 3, 4])
+@pytest.mark.parametrize("two_sided", [False, True])
+@pytest.mark.parametrize("follow", [False, True])
+def test_gouraud_lambert_vertex_kernel_equals_the_general_one(colors, two_sided, follow):
+    """Gouraud's vertex lighting for only directional lights and a black specular
+    (``vertex_lighting_lambert``, branch-free, lights outside the vertex loop) gives the
+    general kernel's rgba bit for bit: vertex colours or not, the ambient colour following
+    the diffuse one or not, two-sided flips, normals facing away from every light."""
+    from rasterjit.kernels.shade import vertex_lighting, vertex_lighting_lambert
+    rng = np.random.default_rng(17)
+    n = 4000
+    normals = unit(rng.normal(size=(n, 3))).astype(np.float32)
+    eye = rng.uniform([-2, -2, -6], [2, 2, -1], (n, 3))
+    vertex_colors = rng.uniform(0, 1, (n, colors or 4)).astype(np.float32)
+    mat = rj.Material(diffuse=(0.8, 0.6, 0.4, 0.7), emission=(0.05, 0.0, 0.02),
+                      ambient=None if follow else (0.3, 0.2, 0.1))
+    lights = [rj.AmbientLight((0.2, 0.25, 0.3)), rj.DirectionalLight((-1, -0.5, -1)),
+              rj.DirectionalLight((1, -1, -0.5), (0.3, 0.4, 0.5)),
+              rj.DirectionalLight((0, 1, 0.2), (0.9, 0.1, 0.2))]
+    packed, ambient = pack_lights(lights, np.eye(4))
+    model = np.append(ambient, 1.0 if two_sided else 0.0)
+    has = colors is not None
+    general, lean = np.zeros((n, 4)), np.zeros((n, 4))
+    vertex_lighting(0, n, eye, normals, vertex_colors, has, mat.packed(), packed, model,
+                    np.empty(4), general)
+    vertex_lighting_lambert(0, n, eye, normals, vertex_colors, has, mat.packed(), packed,
+                            model, lean)
+    assert np.array_equal(general, lean)
+    ndotl = normals @ packed[:, 1:4].T              # each light lights some and not others,
+    assert (ndotl > 0).any(axis=0).all() and (ndotl < 0).any(axis=0).all()
+    assert 0.2 < (np.sum(normals * eye, axis=1) > 0).mean() < 0.8   # and some face away

@@ -46,7 +46,7 @@ from .raster import (band_columns, pack_columns, pack_words, raster_band_generic
 from .setup import LANE_FLOAT_ROWS, LANE_ROWS, SETUP_LANES, setup_clipped, setup_faces
 from .shade import (ATTR_ROWS, LANES, N_PLANES, shade_rows_constant, shade_rows_directional,
                     shade_rows_flat, shade_rows_gouraud, shade_rows_phong, shade_rows_phong_runs,
-                    shade_rows_unlit_colors, vertex_lighting)
+                    shade_rows_unlit_colors, vertex_lighting, vertex_lighting_lambert)
 from .vertex import transform_eye, transform_normals, transform_positions
 
 
@@ -114,13 +114,19 @@ def copies_vertex_stage(t, n_workers, positions, mvp, mv, guard, width, height, 
 
 @kernel
 def lighting_stage(t, n_workers, eye, normals, colors, has_colors, material, lights, ambient,
-                   out, n_chunks):
-    """Gouraud: lit rgba per vertex, by chunks."""
+                   out, n_chunks, lambert):
+    """Gouraud: lit rgba per vertex, by chunks (``lambert``: ``vertex_lighting_lambert``,
+    for only directional lights and no specular)."""
     n = eye.shape[0]
     base = np.empty(4)
     for chunk in range(t, n_chunks, n_workers):
-        vertex_lighting(chunk * n // n_chunks, (chunk + 1) * n // n_chunks, eye, normals,
-                        colors, has_colors, material, lights, ambient, base, out)
+        v0, v1 = chunk * n // n_chunks, (chunk + 1) * n // n_chunks
+        if lambert:
+            vertex_lighting_lambert(v0, v1, eye, normals, colors, has_colors, material, lights,
+                                    ambient, out)
+        else:
+            vertex_lighting(v0, v1, eye, normals, colors, has_colors, material, lights,
+                            ambient, base, out)
     return 0
 
 

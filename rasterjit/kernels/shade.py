@@ -259,6 +259,56 @@ def vertex_lighting(v0, v1, eye, normals, colors, has_colors, material, lights, 
                   eye[i, 0], eye[i, 1], eye[i, 2], base, out[i])
 
 
+@fragment_kernel
+def vertex_lighting_lambert(v0, v1, eye, normals, colors, has_colors, material, lights,
+                            ambient, out):
+    """``vertex_lighting`` for only directional lights, a black specular and the
+    Blinn-Phong or Phong model (Lambert: what ``light_rgb`` then does, the same operations
+    in the same order, bit-identical), lights outside and vertices inside, so the loops
+    over vertices have no branch and vectorize: the general kernel's view vector, its
+    constants and its branch per light cost most of Gouraud's vertex stage."""
+    follow = material[14] != 0.0
+    two_sided = ambient[3] != 0.0
+    four = colors.shape[1] > 3
+    for i in range(v0, v1):                     # the diffuse colour, then emission + ambient
+        if has_colors:
+            c0, c1, c2 = colors[i, 0], colors[i, 1], colors[i, 2]
+            dr = 1.0 * c0 + 0.0 * c0 + 0.0 * c0     # base_colors with weights (1, 0, 0)
+            dg = 1.0 * c1 + 0.0 * c1 + 0.0 * c1
+            db = 1.0 * c2 + 0.0 * c2 + 0.0 * c2
+            c3 = colors[i, 3] if four else c0
+            da = (1.0 * c3 + 0.0 * c3 + 0.0 * c3) if four else 1.0
+        else:
+            dr, dg, db, da = material[3], material[4], material[5], material[6]
+        ar = dr if follow else material[0]
+        ag = dg if follow else material[1]
+        ab = db if follow else material[2]
+        out[i, 0] = material[11] + ar * ambient[0]
+        out[i, 1] = material[12] + ag * ambient[1]
+        out[i, 2] = material[13] + ab * ambient[2]
+        out[i, 3] = da
+    for k in range(lights.shape[0]):
+        lx, ly, lz = lights[k, 1], lights[k, 2], lights[k, 3]
+        ir, ig, ib = lights[k, 4], lights[k, 5], lights[k, 6]
+        for i in range(v0, v1):
+            nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
+            flip = two_sided and nx * eye[i, 0] + ny * eye[i, 1] + nz * eye[i, 2] > 0.0
+            ndotl = nx * lx + ny * ly + nz * lz
+            ndotl = -ndotl if flip else ndotl   # (−n)·l, exactly
+            if has_colors:
+                c0, c1, c2 = colors[i, 0], colors[i, 1], colors[i, 2]
+                dr = 1.0 * c0 + 0.0 * c0 + 0.0 * c0
+                dg = 1.0 * c1 + 0.0 * c1 + 0.0 * c1
+                db = 1.0 * c2 + 0.0 * c2 + 0.0 * c2
+            else:
+                dr, dg, db = material[3], material[4], material[5]
+            diffuse = 1.0 * ndotl               # att · n·l with att = 1
+            lit = ndotl > 0.0
+            out[i, 0] = out[i, 0] + diffuse * dr * ir if lit else out[i, 0]
+            out[i, 1] = out[i, 1] + diffuse * dg * ig if lit else out[i, 1]
+            out[i, 2] = out[i, 2] + diffuse * db * ib if lit else out[i, 2]
+
+
 @inline_kernel
 def face_adjugate(clip, i0, i1, i2):
     """The rows of the adjugate of [V0 V1 V2] (V = (x, y, w) in clip space) as a 9-tuple,
