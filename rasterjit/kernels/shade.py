@@ -259,6 +259,19 @@ def vertex_lighting(v0, v1, eye, normals, colors, has_colors, material, lights, 
                   eye[i, 0], eye[i, 1], eye[i, 2], base, out[i])
 
 
+@inline_kernel
+def vertex_diffuse(material, colors, has_colors, i):
+    """Vertex ``i``'s diffuse rgba as ``base_colors`` gives it with weights (1, 0, 0) (its
+    colour, the same operations), or the material's, as scalars."""
+    if not has_colors:
+        return material[3], material[4], material[5], material[6]
+    c0, c1, c2 = colors[i, 0], colors[i, 1], colors[i, 2]
+    four = colors.shape[1] > 3
+    c3 = colors[i, 3] if four else c0
+    return (1.0 * c0 + 0.0 * c0 + 0.0 * c0, 1.0 * c1 + 0.0 * c1 + 0.0 * c1,
+            1.0 * c2 + 0.0 * c2 + 0.0 * c2, (1.0 * c3 + 0.0 * c3 + 0.0 * c3) if four else 1.0)
+
+
 @fragment_kernel
 def vertex_lighting_lambert(v0, v1, eye, normals, colors, has_colors, material, lights,
                             ambient, out):
@@ -269,17 +282,8 @@ def vertex_lighting_lambert(v0, v1, eye, normals, colors, has_colors, material, 
     constants and its branch per light cost most of Gouraud's vertex stage."""
     follow = material[14] != 0.0
     two_sided = ambient[3] != 0.0
-    four = colors.shape[1] > 3
     for i in range(v0, v1):                     # the diffuse colour, then emission + ambient
-        if has_colors:
-            c0, c1, c2 = colors[i, 0], colors[i, 1], colors[i, 2]
-            dr = 1.0 * c0 + 0.0 * c0 + 0.0 * c0     # base_colors with weights (1, 0, 0)
-            dg = 1.0 * c1 + 0.0 * c1 + 0.0 * c1
-            db = 1.0 * c2 + 0.0 * c2 + 0.0 * c2
-            c3 = colors[i, 3] if four else c0
-            da = (1.0 * c3 + 0.0 * c3 + 0.0 * c3) if four else 1.0
-        else:
-            dr, dg, db, da = material[3], material[4], material[5], material[6]
+        dr, dg, db, da = vertex_diffuse(material, colors, has_colors, i)
         ar = dr if follow else material[0]
         ag = dg if follow else material[1]
         ab = db if follow else material[2]
@@ -295,13 +299,7 @@ def vertex_lighting_lambert(v0, v1, eye, normals, colors, has_colors, material, 
             flip = two_sided and nx * eye[i, 0] + ny * eye[i, 1] + nz * eye[i, 2] > 0.0
             ndotl = nx * lx + ny * ly + nz * lz
             ndotl = -ndotl if flip else ndotl   # (−n)·l, exactly
-            if has_colors:
-                c0, c1, c2 = colors[i, 0], colors[i, 1], colors[i, 2]
-                dr = 1.0 * c0 + 0.0 * c0 + 0.0 * c0
-                dg = 1.0 * c1 + 0.0 * c1 + 0.0 * c1
-                db = 1.0 * c2 + 0.0 * c2 + 0.0 * c2
-            else:
-                dr, dg, db = material[3], material[4], material[5]
+            dr, dg, db, _ = vertex_diffuse(material, colors, has_colors, i)
             diffuse = 1.0 * ndotl               # att · n·l with att = 1
             lit = ndotl > 0.0
             out[i, 0] = out[i, 0] + diffuse * dr * ir if lit else out[i, 0]
