@@ -12,7 +12,8 @@
   occlusion query).
 * ``test_depth_test``: the fill case (100 large overlapping triangles, about 12 layers)
   unlit with each depth state: "less" with depth writes (the visibility-word kernels),
-  "lequal", "always" and "less" without depth writes (the generic kernel).
+  "lequal", "greater" (a reversed depth range: the depth buffer cleared to 0 before each
+  round), "always" and "less" without depth writes (the generic kernel).
 * ``test_shading_mode``: the 1M-triangle sphere in every shading mode, and unlit with
   vertex colours.
 * ``test_blending``: the fill case drawn fragment by fragment in submission order (the
@@ -59,17 +60,25 @@ def test_triangle_size(benchmark, size, renderer):
     benchmark.extra_info["fragments_per_s"] = fragments / ms * 1e3
 
 
-@pytest.mark.parametrize("state", ["less", "lequal", "always", "less, no depth writes"])
+@pytest.mark.parametrize("state", ["less", "lequal", "greater", "always",
+                                   "less, no depth writes"])
 def test_depth_test(benchmark, state):
     benchmark.group = "depth test: the fill case, unlit"
     pipe = fill_pipe()
     pipe.depth_func = state.split(",")[0]
     mesh = fill_mesh()
     write = "no depth writes" not in state
+
+    def clear():
+        pipe.clear()
+        if state == "greater":
+            pipe.depth[:] = 0.0
+
+    clear()
     pipe.draw(mesh, shading="unlit", depth_write=write)
     benchmark.pedantic(pipe.draw, args=(mesh,), kwargs={"shading": "unlit",
                                                         "depth_write": write},
-                       setup=pipe.clear, rounds=15, iterations=1)
+                       setup=clear, rounds=15, iterations=1)
     ms = benchmark.stats.stats.median * 1e3
     benchmark.extra_info["ms"] = round(ms, 2)
     benchmark.extra_info["fragments_per_s"] = bench.fill_fragments() / ms * 1e3

@@ -29,8 +29,7 @@ from .kernels.bin import BAND_ROWS, bin_offsets, mark_bands, span_pixels
 from .kernels.blend import BLEND_MODES, BLEND_NONE
 from .kernels.forward import SPEC_EYE, SPEC_NONE, SPEC_RAYS
 from .kernels.fragment import MODULATE, TEXTURE_MODES
-from .kernels.raster import (DEPTH_FUNCS, DEPTH_LEQUAL, DEPTH_LESS, SEGMENT, VIS_PAD,
-                             band_columns)
+from .kernels.raster import DEPTH_FUNCS, SEGMENT, VIS_PAD, WORD_MODES, band_columns
 from .kernels.setup import CULL_BACK, CULL_FRONT, CULL_NONE, guard_band
 from .kernels.shade import (BLINN, BLINN_PHONG, CONSTANT, FLAT, GOURAUD, LAMBERT, LAMBERT_TEXTURED,
                             PHONG, PHONG_MODEL, PHONG_RUNS, SHADING_MODES, UNLIT,
@@ -51,9 +50,9 @@ CULL_MODES = {"none": CULL_NONE, "back": CULL_BACK, "front": CULL_FRONT}
 # (2026-12-13, quiet machine, fastest of 8): the 4M sphere 139 ms in one batch, 158 ms in
 # batches of 1M; the 14M dragon 436 ms in batches of 4M, 403 ms in batches of 1M (and 58 ->
 # 46 bytes a triangle beyond the mesh).
-# depth functions rasterized on visibility words when depth writes are on (kernels/raster.py;
-# every other state runs the generic kernel)
-_WORD_FUNCS = (DEPTH_LESS, DEPTH_LEQUAL)
+# depth functions rasterized on visibility words when depth writes are on, with their word
+# modes (kernels/raster.py; every other state runs the generic kernel)
+_WORD_FUNCS = WORD_MODES
 _ONE_BATCH_MAX = 1 << 22
 _BATCH_FACES = 1 << 20
 # The vertex, setup and bin stages give each thread at least this many vertices / faces /
@@ -599,10 +598,10 @@ class _DrawState:
 
     def raster_stage(self, depth_write, first, last):
         """Rasterize the batch's records (``first``, ``last``: the draw's first and last
-        batch). "less" and "lequal" with depth writes (``_WORD_FUNCS``) work on visibility
-        words (``kernels/raster.py``): per worker and band when the draw is one batch, else
-        on words for the whole frame, packed before the first batch and unpacked after the
-        last.
+        batch). "less", "lequal", "greater" and "gequal" with depth writes (``_WORD_FUNCS``)
+        work on visibility words (``kernels/raster.py``): per worker and band when the draw
+        is one batch, else on words for the whole frame, packed before the first batch and
+        unpacked after the last.
 
         Only the bands with records are rasterized; ``touched`` flags the bands any batch
         had records in, and ``spans`` (bands, 2) receives, after the last batch, the columns
@@ -625,7 +624,7 @@ class _DrawState:
         depth = self.pipe.depth.reshape(-1)
         func = DEPTH_FUNCS.index(self.pipe.depth_func)
         if func in _WORD_FUNCS and depth_write:
-            lequal = func == DEPTH_LEQUAL
+            mode = _WORD_FUNCS[func]
             n_segments = (self.width + SEGMENT - 1) // SEGMENT
             rows = self.threads
             if not (first and last):
@@ -633,19 +632,19 @@ class _DrawState:
             vis = self._buffer("vis", (rows, BAND_ROWS * self.width + VIS_PAD), np.uint64)
             bounds = self._buffer("bounds", (rows, BAND_ROWS * n_segments), np.uint64)
             if first and last:
-                return self.run(parallel.raster_stage_less, self.items, self.band_start,
+                return self.run(parallel.raster_stage_band_words, self.items, self.band_start,
                                 *self.records, self.rec_mask, depth.view(np.int32), self.ids,
-                                self.width, self.height, vis, bounds, self.spans, lequal,
+                                self.width, self.height, vis, bounds, self.spans, mode,
                                 items=items)
             if first:
                 self.run(parallel.pack_stage, depth.view(np.int32), self.width, self.height,
-                         vis, bounds, lequal)
+                         vis, bounds, mode)
             passed = self.run(parallel.raster_stage_words, self.items, self.band_start,
                               *self.records, self.rec_mask, self.width, self.height, vis, bounds,
-                              lequal, items=items)
+                              mode, items=items)
             if last:
                 self.run(parallel.unpack_stage, vis, depth.view(np.int32), self.ids,
-                         self.width, self.height, self.touched, lequal)
+                         self.width, self.height, self.touched, mode)
             return passed
         return self.run(parallel.raster_stage, self.items, self.band_start, *self.records,
                         depth, self.ids, self.width, self.height, func, bool(depth_write),

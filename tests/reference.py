@@ -375,8 +375,9 @@ def clip_near_far(tri):
 
 
 def render_depth_ids(clip_tris, width, height, cull="none", ccw_front=True,
-                     depth_func="less"):
-    """Slow reference of the visibility pass: (depth (H, W) float32, ids (H, W) int).
+                     depth_func="less", clear_depth=1.0):
+    """Slow reference of the visibility pass: (depth (H, W) float32, ids (H, W) int), the
+    depth buffer starting at ``clear_depth``.
 
     Each triangle (in clip space, drawn in order) is clipped at the near and far planes and
     fanned; each piece is divided, mapped to pixels (y down), snapped and covered by
@@ -387,7 +388,7 @@ def render_depth_ids(clip_tris, width, height, cull="none", ccw_front=True,
     compare = {"less": operator.lt, "lequal": operator.le, "greater": operator.gt,
                "gequal": operator.ge, "equal": operator.eq, "notequal": operator.ne,
                "always": lambda a, b: True, "never": lambda a, b: False}[depth_func]
-    depth = np.ones((height, width), np.float32)
+    depth = np.full((height, width), clear_depth, np.float32)
     ids = np.full((height, width), -1)
     for face, tri in enumerate(clip_tris):
         poly = clip_near_far(tri)

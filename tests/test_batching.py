@@ -123,8 +123,9 @@ def test_textured_and_flat_batches_identical(monkeypatch):
     assert_same(a, b)
 
 
-STORED_DEPTHS = np.array([-1.0, -0.0, 0.0, 1e-30, 0.25, 0.5, 0.75, 1.0, 2.0, np.inf, np.nan],
-                         np.float32)
+STORED_DEPTHS = np.array([-1.0, -0.0, 0.0, 1e-30, 0.25, 0.5, 0.75, 1.0, 2.0, np.inf, np.nan,
+                          -np.inf, 0.0], np.float32)
+STORED_DEPTHS.view(np.uint32)[-1] = 0xFFC00000                       # a negative NaN
 
 
 def on_the_depth_planes():
@@ -140,21 +141,23 @@ def on_the_depth_planes():
                    colors=rng.uniform(0, 1, (3 * len(tris), 4)))
 
 
-@pytest.mark.parametrize("func", ["less", "lequal"])
+@pytest.mark.parametrize("func", ["less", "lequal", "greater", "gequal"])
 @pytest.mark.parametrize("batch", [1 << 40, 17])
 def test_visibility_words_equal_the_generic_depth_kernel(monkeypatch, func, batch):
-    """"less" and "lequal" with depth writes run on visibility words; every other state on
-    the generic kernel, which compares floats as OpenGL does. Both give the same colours,
-    depths (to the bit: −0.0 and NaN stay as they were where nothing passes) and fragment
-    counts, over stored depths no fragment passes (negative, NaN), that only a fragment at
-    depth 0 passes with "lequal" (±0), ordinary ones, and ones above 1 and infinite, for
-    ties between faces of the draw and with the stored values, in one batch and in
-    batches of 17 faces."""
+    """"less", "lequal", "greater" and "gequal" with depth writes run on visibility words;
+    every other state on the generic kernel, which compares floats as OpenGL does. Both
+    give the same colours, depths (to the bit: −0.0 and NaN stay as they were where nothing
+    passes) and fragment counts, over stored depths no fragment passes (NaN; negative with
+    "less", above 1 with "greater"), that every fragment passes (negative with "greater"),
+    that only a fragment at depth 0 or 1 passes with "lequal" and "gequal", ordinary ones,
+    and ones above 1 and infinite, for ties between faces of the draw and with the stored
+    values, in one batch and in batches of 17 faces."""
     monkeypatch.setattr(pipeline, "_BATCH_FACES", batch)
     monkeypatch.setattr(pipeline, "_ONE_BATCH_MAX", 0 if batch < 100 else 1 << 22)
     mesh = on_the_depth_planes()
     results = []
-    for word_funcs in (pipeline._WORD_FUNCS, ()):
+    assert pipeline.DEPTH_FUNCS.index(func) in pipeline._WORD_FUNCS
+    for word_funcs in (pipeline._WORD_FUNCS, {}):
         monkeypatch.setattr(pipeline, "_WORD_FUNCS", word_funcs)
         pipe = rj.Pipeline(97, 61, background=(0.1, 0.2, 0.3, 1.0))
         pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
@@ -169,6 +172,53 @@ def test_visibility_words_equal_the_generic_depth_kernel(monkeypatch, func, batc
     assert np.array_equal(color, color_ref)
     stored = np.resize(STORED_DEPTHS, depth.shape)
     drawn = (color != background).any(axis=2)
-    assert not (drawn & ((stored < 0) | np.isnan(stored))).any()
-    assert (drawn & (stored == 0)).any() == (func == "lequal")       # ±0: only "lequal"
-    assert (drawn & (stored == 1)).sum() > 20 and (drawn & (stored > 1)).sum() > 20
+    assert not (drawn & np.isnan(stored)).any()
+    if func in ("less", "lequal"):
+        assert not (drawn & (stored < 0)).any()
+        assert (drawn & (stored == 0)).any() == (func == "lequal")     # ±0: only "lequal"
+        assert (drawn & (stored == 1)).sum() > 20 and (drawn & (stored > 1)).sum() > 20
+    else:
+        assert not (drawn & (stored > 1)).any()
+        assert (drawn & (stored == 1)).any() == (func == "gequal")     # 1: only "gequal"
+        assert (drawn & (stored == 0)).sum() > 20 and (drawn & (stored < 0)).sum() > 20
+
+
+def crossing_planes():
+    """Two planes across a whole ortho frame, slanted in depth opposite ways along x, so
+    they cross mid-frame, each drawn again later (ties), and a level plane through both."""
+    corners = np.array([[-1.2, -1.2], [1.2, -1.2], [1.2, 1.2], [-1.2, 1.2]])
+    quads = []
+    for slope, offset in ((0.8, 0.0), (-0.7, 0.1), (0.8, 0.0), (0.0, 0.05), (-0.7, 0.1)):
+        quads.append(np.column_stack([corners, slope * corners[:, 0] + offset]))
+    verts = np.concatenate(quads)
+    faces = np.array([[0, 1, 2], [0, 2, 3]]) + 4 * np.arange(len(quads))[:, None, None]
+    colors = np.repeat(np.random.default_rng(5).uniform(0, 1, (len(quads), 4)), 4, axis=0)
+    return rj.Mesh(verts, faces.reshape(-1, 3), colors=colors)
+
+
+@pytest.mark.parametrize("func", ["less", "lequal", "greater", "gequal"])
+def test_wide_runs_on_words_equal_the_generic_depth_kernel(monkeypatch, func):
+    """Triangles wider than ``raster.WIDE_COLUMNS`` skip a run's part in a 64-column
+    segment that cannot pass there (the nearest end of it, for "greater" the end of
+    largest depth, against the segment's bound): with planes crossing inside segments whose
+    bounds are known, the words give the generic kernel's colours and depths bit for bit,
+    after a clear to 1 (or 0 for "greater", "gequal") and over the stored depths."""
+    mesh = crossing_planes()
+    for start in (1.0 if func in ("less", "lequal") else 0.0, None):
+        results = []
+        for word_funcs in (pipeline._WORD_FUNCS, {}):
+            monkeypatch.setattr(pipeline, "_WORD_FUNCS", word_funcs)
+            pipe = rj.Pipeline(301, 40)
+            pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
+            pipe.depth_func = func
+            pipe.depth[:] = start if start is not None else np.resize(STORED_DEPTHS,
+                                                                      pipe.depth.shape)
+            fragments = pipe.draw(mesh, shading="unlit")
+            results.append((pipe.color.copy(), pipe.depth.view(np.uint32).copy(), fragments))
+        (color, depth, n), (color_ref, depth_ref, n_ref) = results
+        assert n == n_ref > 0
+        assert np.array_equal(depth, depth_ref)
+        assert np.array_equal(color, color_ref)
+        if start is not None:        # both slanted planes win on a side of the crossing
+            colors = {tuple(c) for c in color[20].round(6)}
+            assert len(colors) >= 2

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import rasterjit as rj
+from rasterjit import pipeline
 
 import reference as ref
 
@@ -30,15 +31,16 @@ def clip_coords(pipe, vertices, model=np.eye(4)):
     return clip.reshape(-1, 3, 4)
 
 
-def check_against_reference(pipe, vertices, **state):
+def check_against_reference(pipe, vertices, clear_depth=1.0, **state):
     for key, value in state.items():
         setattr(pipe, key, value)
     mesh = face_colored_mesh(vertices)
     pipe.clear()
+    pipe.depth[:] = clear_depth
     pipe.draw(mesh, shading="unlit")
     depth, ids = ref.render_depth_ids(clip_coords(pipe, vertices), pipe.width, pipe.height,
                                       cull=pipe.cull, ccw_front=pipe.front_face == "ccw",
-                                      depth_func=pipe.depth_func)
+                                      depth_func=pipe.depth_func, clear_depth=clear_depth)
     got = face_ids(pipe)
     assert np.array_equal(got >= 0, ids >= 0), "coverage differs"
     assert np.allclose(pipe.depth, depth, atol=1e-6)
@@ -63,9 +65,12 @@ def test_random_triangles_match_reference():
         assert (got >= 0).mean() > 0.2
 
 
-def test_wide_overlapping_triangles_match_reference():
+@pytest.mark.parametrize("func", ["less", "greater"])
+def test_wide_overlapping_triangles_match_reference(monkeypatch, func):
     # boxes wider than raster.WIDE_COLUMNS: runs are skipped per 64-column segment where an
-    # earlier, nearer triangle already covers the segment; slanted both ways in depth
+    # earlier triangle that wins the depth test already covers the segment; slanted both
+    # ways in depth. With "greater" the farthest come first (and the buffer starts at 0).
+    # The visibility words also equal the generic kernel's result bit for bit.
     rng = np.random.default_rng(22)
     pipe = rj.Pipeline(300, 50, background=(0, 0, 0, 0))
     pipe.projection = rj.perspective(40, 300 / 50, 0.5, 20)
@@ -74,12 +79,18 @@ def test_wide_overlapping_triangles_match_reference():
     x[:, 0], x[:, 1] = -2 * depth * rng.uniform(0.3, 1, 10), 2 * depth * rng.uniform(0.3, 1, 10)
     y = rng.uniform(-1.5, 1.5, (10, 3)) * depth[:, None] * 0.47
     z = -depth[:, None] + rng.uniform(-1.5, 1.5, (10, 3))
-    tris = np.stack([x, y, z], axis=2)[np.argsort(depth)]   # nearest first: the later ones
-    clip = clip_coords(pipe, tris)                          # are mostly hidden
+    order = np.argsort(depth if func == "less" else -depth)  # the winners first: the later
+    tris = np.stack([x, y, z], axis=2)[order]               # ones are mostly hidden
+    clip = clip_coords(pipe, tris)
     columns = (clip[:, :, 0] / clip[:, :, 3] + 1) / 2 * 300
     assert (columns.max(1) - columns.min(1) > 130).all()
-    got = check_against_reference(pipe, tris)
+    start = 1.0 if func == "less" else 0.0
+    got = check_against_reference(pipe, tris, start, depth_func=func)
     assert (got >= 0).mean() > 0.5 and len(np.unique(got)) > 4
+    words = pipe.depth.copy()
+    monkeypatch.setattr(pipeline, "_WORD_FUNCS", {})
+    assert np.array_equal(check_against_reference(pipe, tris, start, depth_func=func), got)
+    assert np.array_equal(words.view(np.uint32), pipe.depth.view(np.uint32))
 
 
 @pytest.mark.parametrize("size", [(1, 1), (2, 5), (3, 1), (7, 9), (65, 3)])
@@ -760,7 +771,6 @@ def test_a_draw_into_some_bands_equals_one_draw_of_both_meshes(case, monkeypatch
     # The second draw has records in the top band only: the raster and shading stages skip
     # the other bands, whose ids still hold the first draw's (larger) face ids. Drawing both
     # meshes one after the other must give what one draw of both does, bit for bit.
-    from rasterjit import pipeline
     big, small = _two_spheres()
     if case != "unlit colors":
         big, small = (rj.Mesh(m.vertices, m.faces, normals=m.normals, uvs=m.uvs)
@@ -801,7 +811,6 @@ def test_a_draw_into_some_bands_equals_one_draw_of_both_meshes(case, monkeypatch
 def test_copies_in_one_draw_equal_one_draw_each(case, monkeypatch):
     # draw(mesh, model=stack) is N draws in one: the same colour, depth and fragment count
     # as drawing the mesh once per matrix, in that order, bit for bit
-    from rasterjit import pipeline
     mesh = rj.shapes.sphere(radius=0.5, segments=12, rings=6)
     rng = np.random.default_rng(7)
     colors = rng.uniform(0.2, 1.0, (mesh.n_vertices, 4)).astype(np.float32)

@@ -42,7 +42,7 @@ def draw_segments_worker(t, n_workers, image, segments, colors, n_bands):
 from .bin import BAND_ROWS, fill_bins
 from .clip import MAX_POLY
 from .raster import (band_columns, pack_columns, pack_words, raster_band_generic,
-                     raster_band_less, unpack_columns, unpack_words)
+                     raster_band_words, unpack_columns, unpack_words)
 from .setup import LANE_FLOAT_ROWS, LANE_ROWS, SETUP_LANES, setup_clipped, setup_faces
 from .shade import (ATTR_ROWS, LANES, N_PLANES, shade_rows_constant, shade_rows_directional,
                     shade_rows_flat, shade_rows_gouraud, shade_rows_phong, shade_rows_phong_runs,
@@ -193,10 +193,11 @@ def bin_stage(t, n_workers, rec_face, rec_box, n_faces, slots, offsets, items):
 
 
 @kernel
-def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
-                      rec_mask, depth_bits, ids, width, height, vis, bounds, spans, lequal):
-    """Depth test "less" (or "lequal" when ``lequal``) with depth writes, a draw in one
-    batch: each band of worker t that has records is copied into its visibility words
+def raster_stage_band_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z,
+                            rec_box, rec_mask, depth_bits, ids, width, height, vis, bounds, spans,
+                            mode):
+    """Depth test "less", "lequal", "greater" or "gequal" (word ``mode``: ``raster.
+    WORD_MODES``) with depth writes, a draw in one batch: each band of worker t that has records is copied into its visibility words
     ``vis[t]`` (segment bounds ``bounds[t]``) over the columns its records can touch,
     rasterized there and copied back into ``depth_bits`` (the float32 depth buffer viewed
     as int32) and ``ids``; ``spans[band]`` receives those columns (c0, c1), or (1, 0) for a
@@ -217,30 +218,30 @@ def raster_stage_less(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy,
         c0, c1 = band_columns(items, band_start[band], band_start[band + 1], rec_box)
         spans[band, 0] = c0
         spans[band, 1] = c1
-        pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds, lequal)
-        passed += raster_band_less(row_min, row_max, items, band_start[band],
-                                   band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
-                                   rec_box, rec_mask, vis, width, bounds, n_segments, lequal)
-        unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids, lequal)
+        pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds, mode)
+        passed += raster_band_words(row_min, row_max, items, band_start[band],
+                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
+                                    rec_box, rec_mask, vis, width, bounds, n_segments, mode)
+        unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids, mode)
     return passed
 
 
 @kernel
-def pack_stage(t, n_workers, depth_bits, width, height, vis, bounds, lequal):
-    """"less" or "lequal" with depth writes over several batches of faces: the visibility
-    words of every band, band b into ``vis[b]`` (bands, BAND_ROWS·width + VIS_PAD) and its
-    segment bounds ``bounds[b]``, once before the first batch."""
+def pack_stage(t, n_workers, depth_bits, width, height, vis, bounds, mode):
+    """The depth tests on words (``raster_stage_band_words``) over several batches of faces:
+    the visibility words of every band, band b into ``vis[b]`` (bands, BAND_ROWS·width +
+    VIS_PAD) and its segment bounds ``bounds[b]``, once before the first batch."""
     for band in range(t, vis.shape[0], n_workers):
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         pack_words(depth_bits, row_min * width, (row_max - row_min + 1) * width, vis[band],
-                   bounds[band], lequal)
+                   bounds[band], mode)
     return 0
 
 
 @kernel
 def raster_stage_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z,
-                       rec_box, rec_mask, width, height, vis, bounds, lequal):
+                       rec_box, rec_mask, width, height, vis, bounds, mode):
     """One batch of a draw into the words ``pack_stage`` filled (the worker's bands that
     have records). The words carry the real face ids, so after all batches they hold what
     one pass over all records would. Returns the fragments that passed."""
@@ -252,15 +253,15 @@ def raster_stage_words(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy
             continue
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
-        passed += raster_band_less(row_min, row_max, items, band_start[band],
-                                   band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
-                                   rec_box, rec_mask, vis[band], width, bounds[band],
-                                   n_segments, lequal)
+        passed += raster_band_words(row_min, row_max, items, band_start[band],
+                                    band_start[band + 1], rec_face, rec_fx, rec_fy, rec_z,
+                                    rec_box, rec_mask, vis[band], width, bounds[band],
+                                    n_segments, mode)
     return passed
 
 
 @kernel
-def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height, touched, lequal):
+def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height, touched, mode):
     """After the last batch: the words of every band a batch had records in (``touched``)
     back into ``depth_bits`` and ``ids``."""
     for band in range(t, vis.shape[0], n_workers):
@@ -269,7 +270,7 @@ def unpack_stage(t, n_workers, vis, depth_bits, ids, width, height, touched, leq
         row_min = band * BAND_ROWS
         row_max = min(height - 1, row_min + BAND_ROWS - 1)
         unpack_words(vis[band], row_min * width, (row_max - row_min + 1) * width, depth_bits,
-                     ids, lequal)
+                     ids, mode)
     return 0
 
 

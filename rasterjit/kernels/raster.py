@@ -25,9 +25,9 @@ The shading pass (``shade``) later colours every pixel whose id this draw wrote.
 
 Depth functions use OpenGL's order (glDepthFunc): 0 never, 1 less, 2 equal, 3 lequal,
 4 greater, 5 notequal, 6 gequal, 7 always. "less" with depth writes, the common state, and
-"lequal" with depth writes have their own kernels (llvmpipe-style variant selection)
-working on visibility words; every other state runs the generic kernel on the depth and id
-buffers directly.
+"lequal", "greater" and "gequal" with depth writes have their own kernels (llvmpipe-style
+variant selection) working on visibility words (a word ``mode`` each: ``WORD_MODES``);
+every other state runs the generic kernel on the depth and id buffers directly.
 
 Visibility words (DESIGN.md, measured lessons): for "less" with depth writes a band is
 first copied into a per-worker buffer of 64-bit words ``depth key << 32 | (id + 1)``, where
@@ -53,14 +53,23 @@ so the one unsigned ``min`` is "lequal"'s test. A stored depth no fragment can p
 0 passes. Unpacking knows a drawn pixel by a low half that is neither 0 nor the stored
 one's.
 
+"greater" and "gequal" (a reversed depth range: the buffer cleared to 0, the larger depth
+wins) use the same words with the key turned round: 1.0's bits minus the depth's bits, so
+a larger depth in [0, 1] has a smaller key, exactly (integers, no rounding). A stored
+depth below 0 is passed by every fragment (the key one above 1.0's bits), one above 1 or
+NaN by none (the word 0); ±0 are key 1.0's bits, which a fragment at depth 0 passes only
+with "gequal". "gequal" turns the low half round as "lequal" does.
+
 Wide triangles (box at least ``WIDE_COLUMNS`` wide) also keep, per 64-column segment of
 each row, an upper bound of the words there (one level of a hierarchical z-buffer, Greene,
 Kass & Miller 1993): unknown (``NO_WORD``) after packing, the exact maximum once a run has
 covered the whole segment, and only ever too large afterwards (words only decrease). A
 run's part in a segment whose smallest word is not below the bound cannot pass anywhere
 there and is skipped: the occluded parts of large triangles cost one compare per segment.
+The smallest word of a run's part is at its nearest end: the end of least depth, or of
+greatest depth for "greater" and "gequal".
 
-The band kernels (``raster_band_less``, ``raster_band_generic``, ``wide_words``) are
+The band kernels (``raster_band_words``, ``raster_band_generic``, ``wide_words``) are
 compiled without reference counting (``_jit.fragment_kernel``): they take a view of a row
 per row of a triangle, and with reference counting every view cost two atomic updates of
 the buffer's count (the 100k sphere's raster stage on one thread: 17.6 -> 15.3 ms).
@@ -75,6 +84,12 @@ from .interp import HALF, SUBPIXEL, edge_bias
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
 DEPTH_LESS = 1
 DEPTH_LEQUAL = 3
+DEPTH_GREATER = 4
+DEPTH_GEQUAL = 6
+WORDS_TIES = 1                              # word modes: bit 0, a tie passes ("lequal",
+WORDS_REVERSED = 2                          # "gequal"); bit 1, the larger depth wins
+WORD_MODES = {DEPTH_LESS: 0, DEPTH_LEQUAL: WORDS_TIES, DEPTH_GREATER: WORDS_REVERSED,
+              DEPTH_GEQUAL: WORDS_REVERSED | WORDS_TIES}
 TINY_COLUMNS = 8
 VIS_PAD = 8                                 # words past a band buffer's rows (tiny lanes)
 SEGMENT_SHIFT = 6                           # row segments of 64 columns carry a word bound
@@ -87,6 +102,7 @@ WORD_SHIFT = np.uint64(32)
 LOW_MASK = np.uint64(0xFFFFFFFF)
 LEQUAL_TOP = np.int64(0xFFFFFFFE)           # "lequal": a face's low word is this − id
 NEG_ZERO_BITS = np.int32(-0x80000000)       # float32 −0.0
+ABS_MASK = np.int32(0x7FFFFFFF)
 RECORD_AHEAD = 16                           # records prefetched this far ahead in a band
 
 
@@ -257,21 +273,23 @@ def raster_band_generic(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_f
                             rec_box, depth, ids, width, depth_func, depth_write, e)
 
 
-# --- "less" and "lequal" with depth writes: visibility words -----------------------------
+# --- "less", "lequal", "greater", "gequal" with depth writes: visibility words ----------
 @kernel
-def depth_word(z, idp1):
-    """The visibility word of a fragment at window depth ``z`` (float64, unclamped) of the
-    face with id + 1 = ``idp1``: float32 bits of z clamped to [0, 1], shifted up, or-ed with
-    idp1. Rounding to float32 first and clamping the bits is the same as clamping first
+def depth_word(z, idp1, reverse):
+    """The visibility word of a fragment at window depth ``z`` (float64, unclamped) whose
+    low half is ``idp1``: the key, float32 bits of z clamped to [0, 1] (``reverse``: 1.0's
+    bits minus those, so a larger depth has the smaller key), shifted up, or-ed with idp1.
+    Rounding to float32 first and clamping the bits is the same as clamping first
     (rounding is monotonic; 0 and 1 are exact), and integer min/max are branch-free."""
     bits = np.float32(z).view(np.int32)
     bits = min(max(bits, np.int32(0)), ONE_BITS)
-    return (np.uint64(bits) << WORD_SHIFT) | idp1
+    key = ONE_BITS - bits if reverse else bits
+    return (np.uint64(key) << WORD_SHIFT) | idp1
 
 
 @inline_kernel
 def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
-               vis, width, row_min):
+               reverse, vis, width, row_min):
     """``raster_tiny`` on visibility words: each row of the box as lanes c0..c0 + n - 1 with
     n the box width rounded up to 4 (the lanes past c1 cover nothing: they rewrite their
     word unchanged), so every row is whole vector steps. Returns fragments that passed."""
@@ -291,7 +309,7 @@ def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
         base = np.uint64((r - row_min) * width + c0)    # unsigned, and no view: no index
         for i in range(n):                              # fix-ups in the row's set-up
             inside = ((e0 + step0 * i) | (e1 + step1 * i) | (e2 + step2 * i)) >= 0
-            word = depth_word(zrow + zx * i, idp1)
+            word = depth_word(zrow + zx * i, idp1, reverse)
             new = word if inside & (i < w) else NO_WORD
             old = vis[base + np.uint64(i)]
             passed += new < old
@@ -300,7 +318,8 @@ def tiny_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
 
 
 @inline_kernel
-def small_words(row0, row1, box_r0, c0, mask, za, zx, zy, idp1, vis, width, row_min):
+def small_words(row0, row1, box_r0, c0, mask, za, zx, zy, idp1, reverse, vis, width,
+                row_min):
     """Rows ``row0..row1`` of a box of at most 2x2 (first row ``box_r0``, first column
     ``c0``) whose covered centres are the bits of ``mask`` (``setup.setup_lanes``): the
     depth steps of ``tiny_words`` (``zrow + zx·i``), two lanes a row (a lane outside the box
@@ -311,8 +330,8 @@ def small_words(row0, row1, box_r0, c0, mask, za, zx, zy, idp1, vis, width, row_
         bits = mask >> (2 * (r - box_r0))
         zrow = za + zx * (c0 + 0.5) + zy * (r + 0.5)
         base = np.uint64((r - row_min) * width + c0)
-        new0 = depth_word(zrow, idp1) if bits & 1 else NO_WORD
-        new1 = depth_word(zrow + zx, idp1) if bits & 2 else NO_WORD
+        new0 = depth_word(zrow, idp1, reverse) if bits & 1 else NO_WORD
+        new1 = depth_word(zrow + zx, idp1, reverse) if bits & 2 else NO_WORD
         old0 = vis[base]
         old1 = vis[base + np.uint64(1)]
         passed += (new0 < old0) + (new1 < old1)
@@ -362,7 +381,7 @@ def edge_step(q, e, dq, rem, s, turn):
 
 @inline_kernel
 def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
-               vis, width, row_min):
+               reverse, vis, width, row_min):
     """``raster_spans`` on visibility words: the same covered run [lo, hi] of each row (the
     columns of [c0, c1] that the three ``span_bound`` calls would leave, found by walking
     each edge's bound from row to row: ``edge_walk``), the same depth steps from lo, and the
@@ -386,7 +405,7 @@ def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
             lanes = (n + 3) & ~3
             base = np.uint64((r - row_min) * width + lo)
             for i in range(lanes):
-                new = depth_word(zrow + zx * i, idp1) if i < n else NO_WORD
+                new = depth_word(zrow + zx * i, idp1, reverse) if i < n else NO_WORD
                 old = vis[base + np.uint64(i)]
                 passed += new < old
                 vis[base + np.uint64(i)] = min(new, old)
@@ -397,7 +416,7 @@ def span_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
 
 
 @inline_kernel
-def run_words(row, i0, n, zrow, zx, idp1):
+def run_words(row, i0, n, zrow, zx, idp1, reverse):
     """Lanes ``i0..i0+n-1`` of a run starting at ``row[0]`` (depth ``zrow + zx·i`` at lane i),
     in whole steps of 4 lanes. Returns (fragments that passed, largest word left there)."""
     passed = 0
@@ -405,7 +424,7 @@ def run_words(row, i0, n, zrow, zx, idp1):
     lanes = (n + 3) & ~3
     run = row[i0:i0 + lanes]
     for i in range(lanes):
-        new = depth_word(zrow + zx * (i0 + i), idp1) if i < n else NO_WORD
+        new = depth_word(zrow + zx * (i0 + i), idp1, reverse) if i < n else NO_WORD
         old = run[i]
         passed += new < old
         word = min(new, old)
@@ -415,8 +434,8 @@ def run_words(row, i0, n, zrow, zx, idp1):
 
 
 @fragment_kernel
-def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1, vis,
-               width, row_min, bounds, n_segments):
+def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, zy, idp1,
+               reverse, vis, width, row_min, bounds, n_segments):
     """``span_words`` for a wide triangle, segment by segment of each run, skipping the
     segments its words cannot pass (``bounds``: the segment bounds of the band's rows, row
     by row, ``n_segments`` a row). Returns fragments that passed."""
@@ -440,10 +459,11 @@ def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
             for seg in range(lo >> SEGMENT_SHIFT, (hi >> SEGMENT_SHIFT) + 1):
                 start = max(lo, seg << SEGMENT_SHIFT)
                 end = min(hi, ((seg + 1) << SEGMENT_SHIFT) - 1)
-                nearest = zrow + zx * ((start if zx >= 0.0 else end) - lo)  # z is monotonic
-                if depth_word(nearest, idp1) >= row_bounds[seg]:
+                first_nearest = (zx >= 0.0) != reverse          # z is monotonic
+                nearest = zrow + zx * ((start if first_nearest else end) - lo)
+                if depth_word(nearest, idp1, reverse) >= row_bounds[seg]:
                     continue
-                p, top = run_words(row, start - lo, end - start + 1, zrow, zx, idp1)
+                p, top = run_words(row, start - lo, end - start + 1, zrow, zx, idp1, reverse)
                 passed += p
                 if end - start == SEGMENT - 1:
                     row_bounds[seg] = top
@@ -454,13 +474,15 @@ def wide_words(row0, row1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx, z
 
 
 @fragment_kernel
-def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
-                     rec_box, rec_mask, vis, width, bounds, n_segments, lequal):
+def raster_band_words(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_z,
+                      rec_box, rec_mask, vis, width, bounds, n_segments, mode):
     """Rasterize records ``items[i0:i1]`` into the visibility words ``vis`` of rows
     ``row_min..row_max`` (row-major from ``row_min``; ``pack_words`` filled them and their
-    segment ``bounds``) with depth test "less", or "lequal" when ``lequal``, and depth
-    writes on. Returns fragments that passed."""
+    segment ``bounds``) with depth writes on and the depth test of word ``mode``
+    (``WORD_MODES``). Returns fragments that passed."""
     passed = 0
+    ties = (mode & WORDS_TIES) != 0
+    reverse = (mode & WORDS_REVERSED) != 0
     for i in range(i0, i1):
         k = np.uint64(items[i])             # unsigned: no negative-index checks
         ahead = np.uint64(items[min(i + RECORD_AHEAD, i1 - 1)])
@@ -477,24 +499,24 @@ def raster_band_less(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, 
         r0 = max(row_min, box_r0)
         r1 = min(row_max, box_r1)
         face = np.int64(rec_face[k])
-        idp1 = np.uint64(LEQUAL_TOP - face if lequal else face + 1)     # the low word
+        idp1 = np.uint64(LEQUAL_TOP - face if ties else face + 1)       # the low word
         za = rec_z[k, 0]
         zx = rec_z[k, 1]
         zy = rec_z[k, 2]
         if c1 - c0 <= 1 and box_r1 - box_r0 <= 1:
-            passed += small_words(r0, r1, box_r0, c0, rec_mask[k], za, zx, zy, idp1, vis,
-                                  width, row_min)
+            passed += small_words(r0, r1, box_r0, c0, rec_mask[k], za, zx, zy, idp1,
+                                  reverse, vis, width, row_min)
             continue
         a0, b0, k0, a1, b1, k1, a2, b2, k2 = record_edges(k, rec_fx, rec_fy)
         if c1 - c0 < TINY_COLUMNS:
             passed += tiny_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
-                                 zy, idp1, vis, width, row_min)
+                                 zy, idp1, reverse, vis, width, row_min)
         elif c1 - c0 < WIDE_COLUMNS:
             passed += span_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
-                                 zy, idp1, vis, width, row_min)
+                                 zy, idp1, reverse, vis, width, row_min)
         else:
             passed += wide_words(r0, r1, c0, c1, a0, b0, k0, a1, b1, k1, a2, b2, k2, za, zx,
-                                 zy, idp1, vis, width, row_min, bounds, n_segments)
+                                 zy, idp1, reverse, vis, width, row_min, bounds, n_segments)
     return passed
 
 
@@ -511,57 +533,73 @@ def band_columns(items, i0, i1, rec_box):
 
 
 @kernel
-def pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds, lequal):
+def pack_columns(depth_bits, row_min, row_max, width, c0, c1, vis, bounds, mode):
     """``pack_words`` for columns ``c0..c1`` of rows ``row_min..row_max`` only (the words of
     the other columns are left as they are: no record of the band reaches them)."""
     for r in range(row_min, row_max + 1):
         pack_words(depth_bits, r * width + c0, c1 - c0 + 1, vis[(r - row_min) * width + c0:],
-                   bounds[:0], lequal)
+                   bounds[:0], mode)
     for s in range(bounds.shape[0]):
         bounds[s] = NO_WORD
 
 
 @kernel
-def unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids, lequal):
+def unpack_columns(vis, row_min, row_max, width, c0, c1, depth_bits, ids, mode):
     """``unpack_words`` for columns ``c0..c1`` of rows ``row_min..row_max`` (the ids of the
     rows' other columns are left as they are: the shading does not look at them)."""
     for r in range(row_min, row_max + 1):
         p0 = r * width + c0
         unpack_words(vis[(r - row_min) * width + c0:], p0, c1 - c0 + 1, depth_bits, ids,
-                     lequal)
+                     mode)
 
 
 @kernel
-def pack_words(depth_bits, p0, n, vis, bounds, lequal):
+def pack_words(depth_bits, p0, n, vis, bounds, mode):
     """Visibility words of the depth buffer's pixels ``p0..p0+n-1`` (``depth_bits``: the
-    float32 depth buffer viewed as int32) into ``vis[:n]``: key << 32 with the stored low
-    half (0 for "less", all ones for "lequal"); the key is the depth's bit pattern when a
-    fragment can pass it ("less": 0 < depth <= inf; "lequal": also ±0, key 0), else the
-    word is 0. Every segment bound in ``bounds`` becomes unknown (``NO_WORD``)."""
+    float32 depth buffer viewed as int32) into ``vis[:n]`` for word ``mode``: key << 32
+    with the stored low half (all ones when a tie passes, else 0), or the word 0 where no
+    fragment can pass the stored depth. "less", "lequal": the key is the depth's bit
+    pattern where 0 < depth <= inf (and 0 for ±0 with "lequal"). "greater", "gequal": it
+    is 1.0's bits minus the depth's where −0 <= depth <= 1 (±0: 1.0's bits; a depth of 1
+    with "greater" is the word 0 all the same), and one more than 1.0's bits where every
+    fragment passes (depth < 0); NaN is the word 0. Every segment bound in ``bounds``
+    becomes unknown (``NO_WORD``)."""
     src = depth_bits[p0:p0 + n]
-    low = LOW_MASK if lequal else np.uint64(0)
+    ties = (mode & WORDS_TIES) != 0
+    reverse = (mode & WORDS_REVERSED) != 0
+    low = LOW_MASK if ties else np.uint64(0)
     for p in range(n):
         bits = src[p]
+        zero = (bits == 0) | (bits == NEG_ZERO_BITS)
         positive = (bits > 0) & (bits <= INF_BITS)
-        zero = lequal & ((bits == 0) | (bits == NEG_ZERO_BITS))
-        key = np.uint64(bits if positive else 0)
-        vis[p] = ((key << WORD_SHIFT) | low) if positive | zero else np.uint64(0)
+        below = (bits < 0) & (bits != NEG_ZERO_BITS) & ((bits & ABS_MASK) <= INF_BITS)
+        unit = ((bits >= 0) & (bits <= ONE_BITS)) | zero     # below: negative, not NaN
+        if reverse:
+            key = ONE_BITS + 1 if below else ONE_BITS - (bits & ABS_MASK if unit else 0)
+            passable = below | unit
+        else:
+            key = bits if positive else 0
+            passable = positive | (ties & zero)
+        vis[p] = ((np.uint64(key) << WORD_SHIFT) | low) if passable else np.uint64(0)
     for s in range(bounds.shape[0]):
         bounds[s] = NO_WORD
 
 
 @kernel
-def unpack_words(vis, p0, n, depth_bits, ids, lequal):
-    """Back from ``vis[:n]`` (packed with the same ``lequal``) to pixels ``p0..p0+n-1``: the
+def unpack_words(vis, p0, n, depth_bits, ids, mode):
+    """Back from ``vis[:n]`` (packed with the same ``mode``) to pixels ``p0..p0+n-1``: the
     id (-1 where this draw drew nothing: the low half 0 or the stored one's) and, where it
     drew, the depth."""
     dst = depth_bits[p0:p0 + n]
     out = ids[p0:p0 + n]
-    stored = LOW_MASK if lequal else np.uint64(0)
+    ties = (mode & WORDS_TIES) != 0
+    reverse = (mode & WORDS_REVERSED) != 0
+    stored = LOW_MASK if ties else np.uint64(0)
     for p in range(n):
         word = vis[p]
         low = word & LOW_MASK
         drawn = (low != 0) & (low != stored)
-        face = np.int64(LEQUAL_TOP - np.int64(low)) if lequal else np.int64(low) - 1
+        face = np.int64(LEQUAL_TOP - np.int64(low)) if ties else np.int64(low) - 1
         out[p] = np.int32(face) if drawn else np.int32(-1)
-        dst[p] = np.int32(word >> WORD_SHIFT) if drawn else dst[p]
+        key = np.int32(word >> WORD_SHIFT)
+        dst[p] = (ONE_BITS - key if reverse else key) if drawn else dst[p]
