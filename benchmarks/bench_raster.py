@@ -68,17 +68,12 @@ def test_depth_test(benchmark, state):
     pipe.depth_func = state.split(",")[0]
     mesh = fill_mesh()
     write = "no depth writes" not in state
-
-    def clear():
-        pipe.clear()
-        if state == "greater":
-            pipe.depth[:] = 0.0
-
-    clear()
+    pipe.clear_depth = 0.0 if state == "greater" else 1.0
+    pipe.clear()
     pipe.draw(mesh, shading="unlit", depth_write=write)
     benchmark.pedantic(pipe.draw, args=(mesh,), kwargs={"shading": "unlit",
                                                         "depth_write": write},
-                       setup=clear, rounds=15, iterations=1)
+                       setup=pipe.clear, rounds=15, iterations=1)
     ms = benchmark.stats.stats.median * 1e3
     benchmark.extra_info["ms"] = round(ms, 2)
     benchmark.extra_info["fragments_per_s"] = bench.fill_fragments() / ms * 1e3

@@ -47,12 +47,13 @@ class Framebuffer:
 
     ``width``, ``height``, ``color`` and ``depth`` are read-only properties (the arrays'
     contents are writable): the kernels write ``color`` and ``depth`` as H·W pixels without
-    bounds checks, so the arrays may not be replaced. ``background`` may be set (checked
-    like the constructor's argument; used by the next ``clear``)."""
+    bounds checks, so the arrays may not be replaced. ``background`` and ``clear_depth``
+    may be set (checked like the constructor's arguments; used by the next ``clear``)."""
 
-    def __init__(self, width, height, background=(0.0, 0.0, 0.0)):
+    def __init__(self, width, height, background=(0.0, 0.0, 0.0), clear_depth=1.0):
         self._width, self._height = check_size(width, height)
         self.background = background
+        self.clear_depth = clear_depth
         self._color = np.empty((self._height, self._width, 4), np.float32)
         self._depth = np.empty((self._height, self._width), np.float32)
         self.clear()
@@ -71,16 +72,27 @@ class Framebuffer:
     def background(self, value):
         self._background = background_rgba(value)
 
+    @property
+    def clear_depth(self):
+        """The depth ``clear`` writes (OpenGL's glClearDepth), a number in [0, 1]: 1.0 by
+        default, 0.0 for a reversed depth range (``depth_func`` "greater" or "gequal")."""
+        return self._clear_depth
+
+    @clear_depth.setter
+    def clear_depth(self, value):
+        self._clear_depth = np.float32(v.number(value, "clear_depth", 0.0, 1.0))
+
     def clear(self, color=True, depth=True, threads=None):
-        """Reset colour to the background and depth to 1.0, on ``threads`` threads (1 to
-        ``NUMBA_NUM_THREADS``; None: Numba's setting, ``_jit.default_threads()``; a NumPy
-        fill of a 1080p frame takes a single thread 12 ms and more)."""
+        """Reset colour to the background and depth to ``clear_depth``, on ``threads``
+        threads (1 to ``NUMBA_NUM_THREADS``; None: Numba's setting, ``_jit.
+        default_threads()``; a NumPy fill of a 1080p frame takes a single thread 12 ms and
+        more)."""
         threads = check_threads(threads)
         empty = np.zeros(0, np.float32)
         run_workers(clear_stage, threads or default_threads(),
                     self.color.reshape(-1) if color else empty,
                     self._background,
-                    self.depth.reshape(-1) if depth else empty, np.float32(1.0), 16)
+                    self.depth.reshape(-1) if depth else empty, self._clear_depth, 16)
 
     def to_array(self, alpha=False, srgb=False):
         """(H, W, 3) uint8, or (H, W, 4) with ``alpha=True`` (straight alpha, never encoded).

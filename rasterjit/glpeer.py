@@ -86,7 +86,8 @@ def renderer():
 class Target:
     """An off-screen framebuffer of ``width`` x ``height``: RGBA colour (``"f1"``: RGBA8
     unsigned normalized, read back as uint8; ``"f4"``: RGBA32F, unclamped, float32) and a
-    24-bit depth buffer; depth test GL_LESS, no culling, no blending."""
+    24-bit depth buffer; depth test GL_LESS unless ``begin`` is told otherwise, no culling,
+    no blending."""
 
     FORMATS = {"f1": np.uint8, "f4": np.float32}      # moderngl's dtype names
 
@@ -102,15 +103,16 @@ class Target:
         self._pixels = bytearray(self.width * self.height * 4
                                  * np.dtype(self.FORMATS[dtype]).itemsize)
 
-    def begin(self, background=(0.0, 0.0, 0.0, 1.0)):
-        """Bind, clear colour to ``background`` and depth to 1.0, set the raster state."""
+    def begin(self, background=(0.0, 0.0, 0.0, 1.0), depth_func="<", clear_depth=1.0):
+        """Bind, clear colour to ``background`` and depth to ``clear_depth``, set the raster
+        state (``depth_func`` in moderngl's notation: "<", "<=", ">", ">=", ...)."""
         import moderngl
         self.fbo.use()
         self.ctx.viewport = (0, 0, self.width, self.height)
         self.ctx.enable(moderngl.DEPTH_TEST)
         self.ctx.disable(moderngl.CULL_FACE | moderngl.BLEND)
-        self.ctx.depth_func = "<"
-        self.fbo.clear(*background, depth=1.0)
+        self.ctx.depth_func = depth_func
+        self.fbo.clear(*background, depth=clear_depth)
 
     def finish_and_read(self):
         """glFinish, then read the colour buffer back into host memory (the end of a

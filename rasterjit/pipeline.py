@@ -106,7 +106,17 @@ class Pipeline:
     color = property(lambda self: self.framebuffer.color,
                      doc="(H, W, 4) float32 linear RGBA colour buffer")
     depth = property(lambda self: self.framebuffer.depth,
-                     doc="(H, W) float32 window depth, 1.0 where nothing was drawn")
+                     doc="(H, W) float32 window depth, ``clear_depth`` where nothing was drawn")
+
+    @property
+    def clear_depth(self):
+        """The depth ``clear`` resets the depth buffer to (glClearDepth): 1.0 by default,
+        0.0 for a reversed depth range (``depth_func`` "greater" or "gequal")."""
+        return self.framebuffer.clear_depth
+
+    @clear_depth.setter
+    def clear_depth(self, value):
+        self.framebuffer.clear_depth = value
 
     @property
     def view(self):
@@ -192,7 +202,8 @@ class Pipeline:
 
     # --- output -------------------------------------------------------------------------
     def clear(self, color=True, depth=True):
-        """Reset the colour buffer to the background and the depth buffer to 1.0."""
+        """Reset the colour buffer to the background and the depth buffer to
+        ``clear_depth`` (1.0 unless set)."""
         self.framebuffer.clear(color, depth, self.threads)
 
     def to_array(self, alpha=False, srgb=False):

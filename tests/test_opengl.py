@@ -52,14 +52,18 @@ class Pair:
         self.pipe.projection = np.eye(4) if projection is None else projection
         self.target = glpeer.Target(width, height, "f4")
 
-    def draw(self, vertices, faces, colors):
+    GL_FUNCS = {"less": "<", "lequal": "<=", "greater": ">", "gequal": ">="}
+
+    def draw(self, vertices, faces, colors, depth_func="less", clear_depth=1.0):
         """Draw unlit with vertex colours on both; returns (ours, gl) colour, depth."""
         vertices = np.asarray(vertices, np.float32)
         colors = np.asarray(colors, np.float32)
+        self.pipe.depth_func = depth_func
+        self.pipe.clear_depth = clear_depth
         self.pipe.clear()
         self.pipe.draw(rj.Mesh(vertices, faces, colors=colors), shading="unlit")
         clip = np.c_[vertices.astype(np.float64), np.ones(len(vertices))] @ self.pipe.projection.T
-        self.target.begin((0, 0, 0, 0))
+        self.target.begin((0, 0, 0, 0), self.GL_FUNCS[depth_func], clear_depth)
         glpeer.Triangles(clip, faces, colors).draw()
         self.target.finish_and_read()
         return (self.pipe.color.copy(), self.pipe.depth.copy(), self.target.color_array(),
@@ -217,8 +221,11 @@ def test_coverage_off_screen_vertices_differ_only_next_to_clipped_edges():
 
 
 # --- attributes and depth ---------------------------------------------------------------
-def test_vertex_colours_and_depth_with_the_depth_test():
-    """40 overlapping triangles with random vertex colours and depths, depth test "less",
+@pytest.mark.parametrize("func, clear_depth", [("less", 1.0), ("greater", 0.0),
+                                               ("gequal", 0.0)])
+def test_vertex_colours_and_depth_with_the_depth_test(func, clear_depth):
+    """40 overlapping triangles with random vertex colours and depths, depth test "less"
+    (and "greater", "gequal" on a depth buffer cleared to 0: a reversed depth range),
     ortho: the same winner everywhere, colours within 1e-4 (measured 8e-6) and window depth
     within 4e-6 (measured 1.8e-6 max, 6e-8 median: llvmpipe evaluates depth as a float32
     plane anchored at the framebuffer origin and stores 24 bits)."""
@@ -229,9 +236,10 @@ def test_vertex_colours_and_depth_with_the_depth_test():
     z = rng.uniform(-0.95, 0.95, (len(ndc), 1)).astype(np.float32)
     colors = rng.uniform(0, 1, (len(ndc), 4))
     ours, our_depth, gl, gl_depth = pair.draw(np.c_[ndc, z], np.arange(len(ndc)).reshape(-1, 3),
-                                              colors)
-    assert (gl_depth < 1).mean() > 0.5
-    assert np.array_equal(gl_depth < 1, our_depth < 1)
+                                              colors, func, clear_depth)
+    drawn = gl_depth != clear_depth
+    assert drawn.mean() > 0.5
+    assert np.array_equal(drawn, our_depth != clear_depth)
     assert np.abs(our_depth - gl_depth).max() < 4e-6
     assert np.abs(ours - gl).max() < 1e-4
 

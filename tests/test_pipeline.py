@@ -35,8 +35,8 @@ def check_against_reference(pipe, vertices, clear_depth=1.0, **state):
     for key, value in state.items():
         setattr(pipe, key, value)
     mesh = face_colored_mesh(vertices)
+    pipe.clear_depth = clear_depth
     pipe.clear()
-    pipe.depth[:] = clear_depth
     pipe.draw(mesh, shading="unlit")
     depth, ids = ref.render_depth_ids(clip_coords(pipe, vertices), pipe.width, pipe.height,
                                       cull=pipe.cull, ccw_front=pipe.front_face == "ccw",
@@ -156,6 +156,30 @@ def test_depth_functions_match_reference(func):
     tris = rng.uniform([-3, -2, -9], [3, 2, -2], size=(12, 3, 3))
     tris[6:] = tris[:6]          # exact repeats: equal depths exercise the tie rules
     check_against_reference(pipe, tris, depth_func=func)
+
+
+def test_clear_depth_is_what_clear_writes():
+    # glClearDepth: a reversed depth range clears to 0 and draws with "greater"
+    pipe = perspective_pipe()
+    assert pipe.clear_depth == 1.0 and (pipe.depth == 1.0).all()
+    pipe.clear_depth = 0
+    assert pipe.clear_depth == 0.0 and (pipe.depth == 1.0).all()     # at the next clear
+    pipe.clear()
+    assert (pipe.depth == 0.0).all()
+    pipe.clear_depth = 0.25
+    pipe.clear(color=False)
+    assert (pipe.depth == np.float32(0.25)).all()
+    pipe.clear(depth=False)
+    assert (pipe.depth == np.float32(0.25)).all()
+    for bad in (-0.5, 1.5, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="clear_depth"):
+            pipe.clear_depth = bad
+    for bad in ("0", None, True, [0.0]):
+        with pytest.raises(TypeError, match="clear_depth"):
+            pipe.clear_depth = bad
+    assert pipe.clear_depth == np.float32(0.25)
+    fb = rj.Framebuffer(3, 2, clear_depth=0.0)
+    assert (fb.depth == 0.0).all() and fb.clear_depth == 0.0
 
 
 def test_depth_write_off_keeps_depth():
