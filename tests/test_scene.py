@@ -269,3 +269,29 @@ def test_mesh_copies_equal_one_mesh_entry_each(tmp_path):
     bad = scene + "[[mesh]]\n" + mesh + 'copies = [{ translate = [1, 2] }]\n'
     with pytest.raises(SceneError, match=r"mesh\[0\]\.copies\[0\]\.translate"):
         render_scene(write(tmp_path, bad, "bad.toml"))
+
+
+def test_depth_func_and_clear_depth_keys(tmp_path):
+    # a reversed depth range: cleared to 0, "greater" keeps the farther of two planes,
+    # "less" (the default, cleared to 1) the nearer
+    plane = ('[[mesh]]\nshape = "plane"\nshading = "unlit"\n{func}rotate = [[90, 1, 0, 0]]\n'
+             'material = {{ diffuse = "{%s}" }}\ntranslate = [0, 0, {z%s}]\n')
+    scene = ('[canvas]\nwidth = 64\nheight = 48\n{canvas}[camera]\neye = [0, 0, 5]\n'
+             + plane % ("a", "a") + plane % ("b", "b"))
+    far, near = "#ff0000", "#0000ff"
+    reversed_ = render_scene(write(tmp_path, scene.format(
+        canvas="clear_depth = 0.0\n", func='depth_func = "greater"\n', a=near, za=1.0, b=far,
+        zb=-1.0), "greater.toml"))
+    usual = render_scene(write(tmp_path, scene.format(
+        canvas="", func="", a=near, za=1.0, b=far, zb=-1.0), "less.toml"))
+    assert np.allclose(reversed_[24, 32], hexrgb(far), atol=1 / 255)
+    assert np.allclose(usual[24, 32], hexrgb(near), atol=1 / 255)
+    # with the depth buffer at 1.0, "greater" passes nothing
+    nothing = render_scene(write(tmp_path, scene.format(
+        canvas="", func='depth_func = "greater"\n', a=near, za=1.0, b=far, zb=-1.0), "n.toml"))
+    assert (nothing == 0).all()
+    for text, key in [(MINIMAL + 'clear_depth = 2.0\n', "canvas.clear_depth"),
+                      (MINIMAL + '[[mesh]]\nshape = "cube"\ndepth_func = "farther"\n',
+                       "mesh[0].depth_func")]:
+        with pytest.raises(SceneError, match=key.replace("[", r"\[").replace("]", r"\]")):
+            render_scene(write(tmp_path, text, "bad.toml"))

@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import draw, lights, transforms
 from ..errors import InputError, SceneError
+from ..kernels.raster import DEPTH_FUNCS
 from ..material import Material
 from ..texture import Texture
 from .meshes import load_mesh
@@ -228,6 +229,7 @@ CANVAS_KEYS = {
     "height": (_canvas_side, REQUIRED),
     "background": (_color, [0.0, 0.0, 0.0]),
     "alpha": (_boolean, False),
+    "clear_depth": (_unit_number, 1.0),
 }
 
 # type -> {key: (checker, default or REQUIRED)}
@@ -321,6 +323,7 @@ MESH_KEYS = {
     "uv_scale": (lambda v, w: _fixed(v, w, 2, _positive, "[su, sv] numbers > 0"), [1.0, 1.0]),
     "blend": (_choice("none", "over", "premultiplied", "add", "multiply"), "none"),
     "depth_write": (_boolean, True), "alpha_test": (_unit_number, None),
+    "depth_func": (_choice(*DEPTH_FUNCS), "less"),
     "lights": (_list_of_tables, None), "copies": (_list_of_tables, None),
 }
 
@@ -487,6 +490,9 @@ def _render_scene(scene, width, height, shading):
     channels = 4 if canvas["alpha"] else 3
     from ..pipeline import Pipeline      # here: the pipeline's framebuffer imports this package
     pipe = Pipeline(w, h, background=_channels(canvas["background"], 4))
+    if canvas["clear_depth"] != 1.0:
+        pipe.clear_depth = canvas["clear_depth"]
+        pipe.clear(color=False)
     if scene["meshes"]:
         _render_3d(pipe, scene, shading)
     image = pipe.color
@@ -587,6 +593,7 @@ def _draw_mesh(pipe, entry, shading=None):
         models = [_placement(copy) @ model for copy in entry["copies"]]
         model = np.array(models).reshape(-1, 4, 4)
     pipe.cull = entry["cull"]
+    pipe.depth_func = entry["depth_func"]
     # opaque parts first, then (an OBJ's) see-through ones blended over them
     order = sorted(parts, key=lambda part: _opacity(part[1]) < 1.0)
     for mesh, material in order:

@@ -197,12 +197,13 @@ def raster_stage_band_words(t, n_workers, items, band_start, rec_face, rec_fx, r
                             rec_box, rec_mask, depth_bits, ids, width, height, vis, bounds, spans,
                             mode):
     """Depth test "less", "lequal", "greater" or "gequal" (word ``mode``: ``raster.
-    WORD_MODES``) with depth writes, a draw in one batch: each band of worker t that has records is copied into its visibility words
-    ``vis[t]`` (segment bounds ``bounds[t]``) over the columns its records can touch,
-    rasterized there and copied back into ``depth_bits`` (the float32 depth buffer viewed
-    as int32) and ``ids``; ``spans[band]`` receives those columns (c0, c1), or (1, 0) for a
-    band without records, which is left alone. The other ids are not this draw's: the
-    shading skips them. Returns the fragments that passed the depth test."""
+    WORD_MODES``) with depth writes, a draw in one batch: each band of worker t that has
+    records is copied into its visibility words ``vis[t]`` (segment bounds ``bounds[t]``)
+    over the columns its records can touch, rasterized there and copied back into
+    ``depth_bits`` (the float32 depth buffer viewed as int32) and ``ids``; ``spans[band]``
+    receives those columns (c0, c1), or (1, 0) for a band without records, which is left
+    alone. The other ids are not this draw's: the shading skips them. Returns the
+    fragments that passed the depth test."""
     n_bands = band_start.shape[0] - 1
     n_segments = bounds.shape[1] // BAND_ROWS
     vis = vis[t]
