@@ -7,7 +7,6 @@ management.
 import os
 
 import numpy as np
-from PIL import Image
 
 from ..errors import InputError, InputTypeError
 
@@ -38,12 +37,14 @@ def save_image(path, image):
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise FileNotFoundError(f"cannot write {path}: folder {folder} does not exist")
+    from PIL import Image            # here: Pillow's import is 10-15 ms, not needed to draw
     Image.fromarray(np.ascontiguousarray(pixels)).save(path)
     return path
 
 
 def writable_extensions():
     """The file extensions (lower case, with the dot) of the formats Pillow can write."""
+    from PIL import Image
     Image.init()
     return sorted(ext for ext, fmt in Image.registered_extensions().items() if fmt in Image.SAVE)
 

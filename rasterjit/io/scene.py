@@ -24,11 +24,6 @@ from .mtl import load_parts
 LIGHTS = {"ambient": lights.AmbientLight, "directional": lights.DirectionalLight,
           "point": lights.PointLight, "spot": lights.SpotLight}
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # pragma: no cover - Python 3.10
-    import tomli as tomllib
-
 
 # --- value checkers: each takes (value, where) and returns the checked value -------------
 def _fail(where, expected, value):
@@ -449,6 +444,10 @@ def load_scene(path):
         raw = f.read()
     if raw.startswith(b"\xef\xbb\xbf"):                # a UTF-8 byte-order mark
         raw = raw[3:]
+    if sys.version_info >= (3, 11):     # imported here: not needed to draw
+        import tomllib
+    else:  # pragma: no cover - Python 3.10
+        import tomli as tomllib
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except tomllib.TOMLDecodeError as exc:
