@@ -43,7 +43,8 @@ def check_size(width, height):
 
 
 class Framebuffer:
-    """``color`` (H, W, 4) float32 linear RGBA; ``depth`` (H, W) float32, 1.0 = far/empty.
+    """``color`` (H, W, 4) float32 linear RGBA; ``depth`` (H, W) float32, ``clear_depth``
+    (1.0 unless set: far) where nothing was drawn.
 
     ``width``, ``height``, ``color`` and ``depth`` are read-only properties (the arrays'
     contents are writable): the kernels write ``color`` and ``depth`` as H·W pixels without
@@ -74,8 +75,10 @@ class Framebuffer:
 
     @property
     def clear_depth(self):
-        """The depth ``clear`` writes (OpenGL's glClearDepth), a number in [0, 1]: 1.0 by
-        default, 0.0 for a reversed depth range (``depth_func`` "greater" or "gequal")."""
+        """The depth ``clear`` writes (OpenGL's glClearDepth), a number in [0, 1] kept (and
+        read back) as float32: 1.0 by default; 0.0 with ``depth_func`` "greater" or
+        "gequal", where the larger window depth wins (the nearer surface with a reversed-Z
+        projection, the farther with the usual one)."""
         return self._clear_depth
 
     @clear_depth.setter

@@ -110,8 +110,9 @@ class Pipeline:
 
     @property
     def clear_depth(self):
-        """The depth ``clear`` resets the depth buffer to (glClearDepth): 1.0 by default,
-        0.0 for a reversed depth range (``depth_func`` "greater" or "gequal")."""
+        """The depth ``clear`` resets the depth buffer to (glClearDepth; kept as float32):
+        1.0 by default; 0.0 with ``depth_func`` "greater" or "gequal", where the larger
+        window depth wins (the nearer surface with a reversed-Z projection)."""
         return self.framebuffer.clear_depth
 
     @clear_depth.setter
@@ -296,7 +297,9 @@ class Pipeline:
         """Draw 3-D line segments ((N, 2, 3) endpoints, or (N, 6)) as integer midpoint lines,
         clipped at the near and far planes and depth tested: a pixel is written where the
         line's window depth minus ``depth_bias`` is <= the depth buffer (so lines on a
-        surface show). Returns pixels written."""
+        surface show), or, when ``depth_func`` is "greater" or "gequal" (the larger depth
+        wins), where its depth plus ``depth_bias`` is >= the depth buffer. Returns pixels
+        written."""
         from .kernels import line as line_kernels
         from .material import color4
         pts = v.numeric_array(segments, "segments")
@@ -312,11 +315,13 @@ class Pipeline:
         if not isinstance(depth_write, (bool, np.bool_)):
             raise InputTypeError(f"depth_write must be True or False, got {depth_write!r}")
         rgba = color4(color, "color").astype(np.float32)
+        reverse = self.depth_func in ("greater", "gequal")
         clip = np.ascontiguousarray(transforms.transform_points(
             self.projection @ self.view @ model, pts))
         return int(line_kernels.draw_segments_3d(
             clip, self.color.reshape(-1), rgba, self.depth.reshape(-1), self.width,
-            self.height, guard_band(self.width, self.height), -bias, bool(depth_write)))
+            self.height, guard_band(self.width, self.height), bias if reverse else -bias,
+            bool(depth_write), reverse))
 
     def draw_wireframe(self, mesh, color=(0.0, 0.0, 0.0), model=None, depth_bias=1e-4):
         """Draw every edge of ``mesh`` once with :meth:`draw_lines` (a wireframe overlay)."""

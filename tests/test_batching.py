@@ -188,7 +188,7 @@ def crossing_planes():
     they cross mid-frame, each drawn again later (ties), and a level plane through both."""
     corners = np.array([[-1.2, -1.2], [1.2, -1.2], [1.2, 1.2], [-1.2, 1.2]])
     quads = []
-    for slope, offset in ((0.8, 0.0), (-0.7, 0.1), (0.8, 0.0), (0.0, 0.05), (-0.7, 0.1)):
+    for slope, offset in ((0.8, 0.0), (-0.7, 0.25), (0.8, 0.0), (0.0, 0.05), (-0.7, 0.25)):
         quads.append(np.column_stack([corners, slope * corners[:, 0] + offset]))
     verts = np.concatenate(quads)
     faces = np.array([[0, 1, 2], [0, 2, 3]]) + 4 * np.arange(len(quads))[:, None, None]

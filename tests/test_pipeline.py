@@ -480,6 +480,33 @@ def test_3d_lines_depth_tested_and_clipped():
     assert pipe.draw_lines([[(-1e30, 0, -2), (1e30, 0, -2)]], (0, 1, 0)) == W
 
 
+def test_3d_lines_follow_a_reversed_depth_function():
+    # with "greater" on a buffer cleared to 0 the larger depth wins, for lines too: a line
+    # on the far side of a wall shows, one on the near side is hidden, and a wireframe on
+    # the wall itself shows (its bias now adds)
+    pipe = perspective_pipe()
+    pipe.depth_func, pipe.clear_depth = "greater", 0.0
+    pipe.clear()
+    wall = rj.shapes.grid(4, 4, 1, 1)
+    pipe.draw(wall, rj.Material(diffuse=(0, 0, 1)), model=rj.translate(0, 0, -6), shading="unlit")
+    assert (pipe.color[:, :, 2] == 1).mean() > 0.2
+    assert pipe.draw_lines([[(-0.5, 0, -8.0), (0.5, 0, -8.0)]], (1, 1, 0)) > 0
+    assert pipe.draw_lines([[(-0.5, 0.2, -4.0), (0.5, 0.2, -4.0)]], (1, 0, 0)) == 0
+    covered = pipe.depth > 0
+    for bias, shown in ((1e-4, True), (-1e-3, False)):    # on the wall only as it should
+        pipe.color[...] = 0
+        assert pipe.draw_wireframe(wall, (0, 1, 0), model=rj.translate(0, 0, -6),
+                                   depth_bias=bias) > 0
+        on_wall = ((pipe.color[:, :, 1] == 1) & covered).sum()
+        assert on_wall > 10 if shown else on_wall == 0    # the diagonal: about 20
+    pipe.depth_func = "less"                          # the same wall, the usual way round
+    pipe.clear_depth = 1.0
+    pipe.clear()
+    pipe.draw(wall, rj.Material(diffuse=(0, 0, 1)), model=rj.translate(0, 0, -6), shading="unlit")
+    assert pipe.draw_lines([[(-0.5, 0, -8.0), (0.5, 0, -8.0)]], (1, 1, 0)) == 0
+    assert pipe.draw_lines([[(-0.5, 0.2, -4.0), (0.5, 0.2, -4.0)]], (1, 0, 0)) > 0
+
+
 def test_wireframe_draws_every_edge_of_a_quad():
     pipe = rj.Pipeline(32, 32)
     pipe.projection = rj.ortho(0, 32, 32, 0, -1, 1)
@@ -507,9 +534,10 @@ tris[150:] = tris[:150]                                             # exact dept
 soup = rj.Mesh(tris.reshape(-1, 3), np.arange(900).reshape(300, 3),
                colors=rng.uniform(0, 1, (900, 3)))
 for mesh, shading in ((sphere, "unlit"), (sphere, "phong"), (soup, "unlit"), (soup, "gouraud")):
-    for func in ("less", "lequal"):
-        pipe.clear()
+    for func in ("less", "lequal", "greater", "gequal"):
         pipe.depth_func = func
+        pipe.clear_depth = 0.0 if func in ("greater", "gequal") else 1.0
+        pipe.clear()
         fragments = pipe.draw(mesh, shading=shading)
         digest.update(np.int64(fragments).tobytes())
         digest.update(pipe.color.tobytes())

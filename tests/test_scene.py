@@ -272,16 +272,17 @@ def test_mesh_copies_equal_one_mesh_entry_each(tmp_path):
 
 
 def test_depth_func_and_clear_depth_keys(tmp_path):
-    # a reversed depth range: cleared to 0, "greater" keeps the farther of two planes,
-    # "less" (the default, cleared to 1) the nearer
+    # cleared to 0, "greater" keeps the larger window depth: the farther of two planes
+    # (drawn first: "always" would keep the nearer); "less" (the default, cleared to 1)
+    # the nearer (drawn first too)
     plane = ('[[mesh]]\nshape = "plane"\nshading = "unlit"\n{func}rotate = [[90, 1, 0, 0]]\n'
              'material = {{ diffuse = "{%s}" }}\ntranslate = [0, 0, {z%s}]\n')
     scene = ('[canvas]\nwidth = 64\nheight = 48\n{canvas}[camera]\neye = [0, 0, 5]\n'
              + plane % ("a", "a") + plane % ("b", "b"))
     far, near = "#ff0000", "#0000ff"
-    reversed_ = render_scene(write(tmp_path, scene.format(
-        canvas="clear_depth = 0.0\n", func='depth_func = "greater"\n', a=near, za=1.0, b=far,
-        zb=-1.0), "greater.toml"))
+    reversed_ = render_scene(write(tmp_path, scene.format(      # the far plane first
+        canvas="clear_depth = 0.0\n", func='depth_func = "greater"\n', a=far, za=-1.0, b=near,
+        zb=1.0), "greater.toml"))
     usual = render_scene(write(tmp_path, scene.format(
         canvas="", func="", a=near, za=1.0, b=far, zb=-1.0), "less.toml"))
     assert np.allclose(reversed_[24, 32], hexrgb(far), atol=1 / 255)
@@ -295,3 +296,18 @@ def test_depth_func_and_clear_depth_keys(tmp_path):
                        "mesh[0].depth_func")]:
         with pytest.raises(SceneError, match=key.replace("[", r"\[").replace("]", r"\]")):
             render_scene(write(tmp_path, text, "bad.toml"))
+
+
+def test_import_leaves_pillow_and_tomllib_until_they_are_used():
+    # they cost 10-20 ms of `import rasterjit`; reading a scene loads tomllib, saving or
+    # reading an image file Pillow
+    import subprocess
+    import sys
+    code = ("import sys, rasterjit\n"
+            "print(sorted(m for m in ('PIL', 'tomllib') if m in sys.modules))\n"
+            "rasterjit.io.render_scene(sys.argv[1])\n"
+            "print(sorted(m for m in ('PIL', 'tomllib') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code, PRIMITIVES], capture_output=True,
+                         text=True, timeout=600, env=dict(os.environ, PYTHONPATH=ROOT))
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split("\n")[:2] == ["[]", "['tomllib']"]

@@ -254,12 +254,14 @@ def window_pixel(point, width, height):
 
 
 @kernel
-def draw_segments_3d(clip, color, rgba, depth, width, height, guard, bias, depth_write):
+def draw_segments_3d(clip, color, rgba, depth, width, height, guard, bias, depth_write,
+                     reverse):
     """Depth-tested midpoint lines: segment n runs from ``clip[2n]`` to ``clip[2n+1]``
     ((2N, 4) clip coordinates). Each is clipped (``clip_segment``), its ends are taken to the
     pixels that contain them, and the pixels of the integer line between them are written
-    into the flat RGBA ``color`` where ``z + bias <= depth`` (depth linear along the line
-    in window space, as OpenGL interpolates it). Returns pixels written."""
+    into the flat RGBA ``color`` where ``z + bias <= depth`` (``reverse``: ``z + bias >=
+    depth``, for a depth range where the larger depth wins; depth linear along the line in
+    window space, as OpenGL interpolates it). Returns pixels written."""
     written = 0
     ends = np.empty((2, 4))
     for n in range(clip.shape[0] // 2):
@@ -281,7 +283,7 @@ def draw_segments_3d(clip, color, rgba, depth, width, height, guard, bias, depth
             col, row = (a, b) if x_major else (b, a)
             z = za + (zb - za) * (i / da if da > 0 else 0.0)
             pix = row * width + col
-            if z + bias <= depth[pix]:
+            if (z + bias >= depth[pix]) if reverse else (z + bias <= depth[pix]):
                 for ch in range(4):
                     color[4 * pix + ch] = rgba[ch]
                 if depth_write:

@@ -14,8 +14,8 @@ to positive doubled area, ``rec_z[k]`` = (za, zx, zy) with window depth
 ``z = za + zx·px + zy·py`` at pixel position (px, py), ``rec_box[k]`` = (c0, c1, r0, r1),
 the inclusive pixel columns and rows its centres can touch, clipped to the viewport, and
 ``rec_mask[k]``, for a box of at most 2x2, which of its centres the triangle covers (bit
-2·dr + dc for the centre (c0 + dc, r0 + dr)), so the "less" rasterizer need not evaluate
-its edges.
+2·dr + dc for the centre (c0 + dc, r0 + dr)), so the visibility-word rasterizer need not
+evaluate its edges.
 
 A draw may set up its faces in batches (consecutive runs of faces, each set up, binned and
 rasterized before the next, so the records only need room for one batch); ``rec_face`` holds
