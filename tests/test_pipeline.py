@@ -507,6 +507,34 @@ def test_3d_lines_follow_a_reversed_depth_function():
     assert pipe.draw_lines([[(-0.5, 0.2, -4.0), (0.5, 0.2, -4.0)]], (1, 0, 0)) > 0
 
 
+@pytest.mark.parametrize("func", ["greater", "gequal"])
+def test_reversed_z_with_greater_draws_the_usual_image(func):
+    # a reversed-Z projection (window depth 1 - z_w: the near plane at 1) with "greater"
+    # (or "gequal") on a buffer cleared to 0 keeps the same surfaces as the usual one with
+    # "less": Phong-lit intersecting meshes and a depth-tested wireframe, pixel for pixel
+    images = []
+    for reverse in (False, True):
+        pipe = rj.Pipeline(160, 90, background=(0.1, 0.1, 0.15))
+        pipe.view = rj.look_at((0, 0.5, 3.5), (0, 0, 0), (0, 1, 0))
+        pipe.projection = rj.perspective(40, 160 / 90, 0.5, 10)
+        if reverse:
+            pipe.projection = np.diag([1.0, 1.0, -1.0, 1.0]) @ pipe.projection
+            pipe.depth_func, pipe.clear_depth = func, 0.0
+            pipe.clear()
+        pipe.lights = [rj.AmbientLight(0.1), rj.DirectionalLight((-1, -1, -1))]
+        pipe.draw(rj.shapes.torus(), rj.Material(diffuse=(0.8, 0.3, 0.2), specular=0.5),
+                  shading="phong")
+        pipe.draw(rj.shapes.sphere(0.6), rj.Material(diffuse=(0.2, 0.5, 0.9)),
+                  model=rj.translate(0.3, 0, 0.2), shading="phong")
+        pipe.draw_wireframe(rj.shapes.cube(), (1, 1, 1),
+                            model=rj.translate(-0.2, 0.1, 0) @ rj.scale(1.4))
+        images.append(pipe.to_array())
+    usual, reversed_z = images
+    assert len(np.unique(usual.reshape(-1, 3), axis=0)) > 100          # a lit picture
+    assert (usual == 255).all(axis=2).sum() > 50                        # wireframe pixels
+    assert np.array_equal(usual, reversed_z)
+
+
 def test_wireframe_draws_every_edge_of_a_quad():
     pipe = rj.Pipeline(32, 32)
     pipe.projection = rj.ortho(0, 32, 32, 0, -1, 1)
