@@ -5,6 +5,7 @@ import pytest
 
 import rasterjit as rj
 from rasterjit import pipeline
+from rasterjit.kernels.raster import WORD_MODES
 
 DEPTH_FUNCS = ("never", "less", "equal", "lequal", "greater", "notequal", "gequal", "always")
 
@@ -141,6 +142,28 @@ def on_the_depth_planes():
                    colors=rng.uniform(0, 1, (3 * len(tris), 4)))
 
 
+def words_equal_generic(monkeypatch, mesh, func, size, stored, background=(0, 0, 0)):
+    """Draw ``mesh`` unlit in an ortho frame of ``size`` (W, H) with ``depth_func`` over
+    the depth buffer set to ``stored``, on the visibility words and on the generic kernel
+    (``_WORD_FUNCS`` emptied); asserts the same colours, depth bits and fragment counts and
+    returns (colour, depth) of the words. (The words' table is ``raster.WORD_MODES``, not
+    ``pipeline._WORD_FUNCS``, which an earlier call has left emptied.)"""
+    results = []
+    for word_funcs in (WORD_MODES, {}):
+        monkeypatch.setattr(pipeline, "_WORD_FUNCS", word_funcs)
+        pipe = rj.Pipeline(*size, background=background)
+        pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
+        pipe.depth_func = func
+        pipe.depth[:] = stored
+        fragments = pipe.draw(mesh, shading="unlit")
+        results.append((pipe.color.copy(), pipe.depth.view(np.uint32).copy(), fragments))
+    (color, depth, n), (color_ref, depth_ref, n_ref) = results
+    assert n == n_ref > 0
+    assert np.array_equal(depth, depth_ref)
+    assert np.array_equal(color, color_ref)
+    return color, depth
+
+
 @pytest.mark.parametrize("func", ["less", "lequal", "greater", "gequal"])
 @pytest.mark.parametrize("batch", [1 << 40, 17])
 def test_visibility_words_equal_the_generic_depth_kernel(monkeypatch, func, batch):
@@ -154,24 +177,12 @@ def test_visibility_words_equal_the_generic_depth_kernel(monkeypatch, func, batc
     values, in one batch and in batches of 17 faces."""
     monkeypatch.setattr(pipeline, "_BATCH_FACES", batch)
     monkeypatch.setattr(pipeline, "_ONE_BATCH_MAX", 0 if batch < 100 else 1 << 22)
-    mesh = on_the_depth_planes()
-    results = []
     assert pipeline.DEPTH_FUNCS.index(func) in pipeline._WORD_FUNCS
-    for word_funcs in (pipeline._WORD_FUNCS, {}):
-        monkeypatch.setattr(pipeline, "_WORD_FUNCS", word_funcs)
-        pipe = rj.Pipeline(97, 61, background=(0.1, 0.2, 0.3, 1.0))
-        pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
-        pipe.depth_func = func
-        pipe.depth[:] = np.resize(STORED_DEPTHS, pipe.depth.shape)
-        background = pipe.color.copy()
-        fragments = pipe.draw(mesh, shading="unlit")
-        results.append((pipe.color.copy(), pipe.depth.view(np.uint32).copy(), fragments))
-    (color, depth, n), (color_ref, depth_ref, n_ref) = results
-    assert n == n_ref > 0
-    assert np.array_equal(depth, depth_ref)
-    assert np.array_equal(color, color_ref)
-    stored = np.resize(STORED_DEPTHS, depth.shape)
-    drawn = (color != background).any(axis=2)
+    background = (0.1, 0.2, 0.3, 1.0)
+    stored = np.resize(STORED_DEPTHS, (61, 97))
+    color, _ = words_equal_generic(monkeypatch, on_the_depth_planes(), func, (97, 61), stored,
+                                   background)
+    drawn = (color != np.float32(background)).any(axis=2)
     assert not (drawn & np.isnan(stored)).any()
     if func in ("less", "lequal"):
         assert not (drawn & (stored < 0)).any()
@@ -205,20 +216,8 @@ def test_wide_runs_on_words_equal_the_generic_depth_kernel(monkeypatch, func):
     after a clear to 1 (or 0 for "greater", "gequal") and over the stored depths."""
     mesh = crossing_planes()
     for start in (1.0 if func in ("less", "lequal") else 0.0, None):
-        results = []
-        for word_funcs in (pipeline._WORD_FUNCS, {}):
-            monkeypatch.setattr(pipeline, "_WORD_FUNCS", word_funcs)
-            pipe = rj.Pipeline(301, 40)
-            pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
-            pipe.depth_func = func
-            pipe.depth[:] = start if start is not None else np.resize(STORED_DEPTHS,
-                                                                      pipe.depth.shape)
-            fragments = pipe.draw(mesh, shading="unlit")
-            results.append((pipe.color.copy(), pipe.depth.view(np.uint32).copy(), fragments))
-        (color, depth, n), (color_ref, depth_ref, n_ref) = results
-        assert n == n_ref > 0
-        assert np.array_equal(depth, depth_ref)
-        assert np.array_equal(color, color_ref)
+        stored = start if start is not None else np.resize(STORED_DEPTHS, (40, 301))
+        color, _ = words_equal_generic(monkeypatch, mesh, func, (301, 40), stored)
         if start is not None:        # both slanted planes win on a side of the crossing
             colors = {tuple(c) for c in color[20].round(6)}
             assert len(colors) >= 2
