@@ -10,6 +10,8 @@ import rasterjit as rj
 from rasterjit.io.images import srgb_decode, srgb_encode
 from rasterjit.kernels.blend import BLEND_MODES, blend_many
 
+import reference as ref
+
 MESHES = os.path.join(os.path.dirname(__file__), "..", "..", "shared", "meshes")
 
 
@@ -229,6 +231,48 @@ def test_over_an_opaque_background_is_opengls_src_alpha_one_minus_src_alpha():
     blend_many(BLEND_MODES.index("over"), src, dst)
     gl = src[0, :3] * 0.3 + np.array([0.5, 0.1, 0.8]) * 0.7
     assert np.allclose(dst[0, :3], gl, atol=1e-7) and dst[0, 3] == 1.0
+
+
+def layered_triangles(seed):
+    """Triangles in pixel coordinates of a 96x64 frame (two bands of 32 rows), each with
+    its own RGBA: eight large ones overlapping in rows 0-31 (a band with more fragments
+    than pixels) and three small ones far apart in rows 34-62 (a band with few)."""
+    rng = np.random.default_rng(seed)
+    big = [rng.uniform([(0, 0), (86, 1), (20, 31.6)], [(10, 7), (96, 16), (76, 32)])
+           for _ in range(8)]
+    small = [np.array([(x, y), (x + 8, y + 1), (x + 3, y + 7)]) + rng.uniform(0, 1, (3, 2))
+             for x, y in ((1, 34), (45, 50), (86, 55))]
+    rgba = rng.uniform((0, 0, 0, 0.2), (1, 1, 1, 0.8), (11, 4))
+    return big + small, rgba
+
+
+@pytest.mark.parametrize("background", [(0.1, 0.2, 0.3, 1.0), (0.2, 0.4, 0.6, 0.5)])
+@pytest.mark.parametrize("mode", BLEND_MODES[1:])
+def test_layered_blending_equals_the_formula_fragment_by_fragment(mode, background):
+    """Eleven triangles of one draw blended in submission order, each pixel's fragments by
+    the formula in float64 over the exact coverage (``reference.triangle_coverage``): a
+    band with many layers (its colour blended as planes for the whole band) and one with
+    a few small triangles (span by span), onto an opaque and a translucent background.
+    The draw rounds to float32 after every blend; the formula does not."""
+    width, height = 96, 64
+    tris, rgba = layered_triangles(BLEND_MODES.index(mode))
+    verts = np.array([(x, y, 0.0) for tri in tris for x, y in tri])
+    pipe = rj.Pipeline(width, height, background=background)
+    pipe.projection = rj.ortho(0, width, height, 0, -1, 1)
+    mesh = rj.Mesh(verts, np.arange(len(verts)).reshape(-1, 3),
+                   colors=np.repeat(rgba, 3, axis=0).astype(np.float32))
+    written = pipe.draw(mesh, shading="unlit", blend=mode, depth_write=False)
+    expected = np.tile(np.float64(background), (height, width, 1))
+    layers = np.zeros((height, width), int)
+    for tri, src in zip(tris, np.float32(rgba).astype(np.float64)):
+        mask = ref.triangle_coverage(tri, height, width)
+        layers += mask
+        for r, c in zip(*np.nonzero(mask)):
+            expected[r, c] = blend_formula(mode, src, expected[r, c])
+    assert written == layers.sum()
+    assert layers[:32].mean() > 2 and 20 < layers[32:].sum() < 200
+    assert np.abs(pipe.color - expected).max() < 2e-6
+    assert (pipe.depth == 1.0).all()
 
 
 def quad(x0, x1, y0, y1, z):

@@ -18,6 +18,12 @@ composition of the source fragment s = (rgb, a) onto the stored d, written back 
 
 Where the result's alpha is 0 nothing is there and rgb is 0. Values are not clamped (the
 buffer is float; ``to_array`` clamps on the way out).
+
+The equations are computed in float32, the colour buffer's precision: the stored colour is
+float32 after every blend anyway, and float32 lanes are twice as many a vector as float64
+ones (a blended fragment of the fill case: 2.7 -> 0.7 ns in float32 on colour planes,
+``forward.finish_span``). Over an opaque destination the result's alpha is exactly 1
+(a + (1 − a) rounds to 1 for every a in [0, 1]), so an opaque stays opaque.
 """
 import numpy as np
 
@@ -25,18 +31,20 @@ from .._jit import inline_kernel, kernel
 
 BLEND_MODES = ("none", "over", "premultiplied", "add", "multiply")
 BLEND_NONE, BLEND_OVER, BLEND_PREMULTIPLIED, BLEND_ADD, BLEND_MULTIPLY = 0, 1, 2, 3, 4
+ONE = np.float32(1.0)
+ZERO = np.float32(0.0)
 
 
 @inline_kernel
 def blend_values(mode, r, g, b, a, dr, dg, db, da):
-    """The source (r, g, b, a) blended onto the stored (dr, dg, db, da) (float64): the
+    """The source (r, g, b, a) blended onto the stored (dr, dg, db, da), all float32: the
     (r, g, b, a) to store."""
     if mode == BLEND_NONE:
         return r, g, b, a
     if mode == BLEND_MULTIPLY:
-        keep = 1.0 - a
+        keep = ONE - a
         return dr * (keep + a * r), dg * (keep + a * g), db * (keep + a * b), da
-    rest = da * (1.0 - a)               # weight of the stored colour
+    rest = da * (ONE - a)               # weight of the stored colour
     alpha = a + rest
     if mode == BLEND_PREMULTIPLIED:
         sr, sg, sb = r, g, b
@@ -44,19 +52,20 @@ def blend_values(mode, r, g, b, a, dr, dg, db, da):
         sr, sg, sb = r * a, g * a, b * a
     if mode == BLEND_ADD:
         rest = da
-    scale = 1.0 / alpha if alpha > 0.0 else 0.0
+    scale = ONE / alpha if alpha > ZERO else ZERO
     return (sr + dr * rest) * scale, (sg + dg * rest) * scale, (sb + db * rest) * scale, alpha
 
 
 @kernel
 def blend_many(mode, src, dst):
-    """Blend each row of ``src`` (N, 4) float64 into ``dst`` (N, 4) float32 in place, in
-    order (a testing aid for ``blend_values``). Returns N."""
+    """Blend each row of ``src`` (N, 4) float64, rounded to float32 as a fragment's colour
+    is, into ``dst`` (N, 4) float32 in place, in order (a testing aid for
+    ``blend_values``). Returns N."""
     n = min(src.shape[0], dst.shape[0])
     for i in range(n):
-        r, g, b, a = blend_values(mode, src[i, 0], src[i, 1], src[i, 2], src[i, 3],
-                                  np.float64(dst[i, 0]), np.float64(dst[i, 1]),
-                                  np.float64(dst[i, 2]), np.float64(dst[i, 3]))
+        r, g, b, a = blend_values(mode, np.float32(src[i, 0]), np.float32(src[i, 1]),
+                                  np.float32(src[i, 2]), np.float32(src[i, 3]),
+                                  dst[i, 0], dst[i, 1], dst[i, 2], dst[i, 3])
         dst[i, 0] = r
         dst[i, 1] = g
         dst[i, 2] = b

@@ -110,34 +110,86 @@ def span_colors(mode, f, c0, n, width, yn, faces, colors, has_colors, vertex_rgb
 
 
 @inline_kernel
-def finish_span(blend, n, ok, zs, srgba, alpha_test, alpha_ref, depth_write, depth, color, p0):
-    """The last per-fragment operations of a span's ``n`` fragments at pixels ``p0..``: those
-    that passed the depth test (``ok``) and the alpha test write their depth ``zs`` (when
-    ``depth_write``) and blend their colour ``srgba`` (4, SPAN) into ``color``; the others
-    store what is there, so the loop has no branch. ``ok`` becomes the fragments written;
-    returns how many."""
-    written = 0
-    row_depth = depth[p0:p0 + n]            # indexed from 0: no wraparound checks
-    row_color = color[4 * p0:4 * (p0 + n)]
-    untested = not alpha_test
+def alpha_tested(n, ok, srgba, alpha_ref):
+    """The alpha test of a span's ``n`` fragments: those that passed the depth test
+    (``ok``) stay in ``ok`` where their alpha (``srgba`` row 3) is at least ``alpha_ref``.
+    Returns how many are left."""
+    kept = 0
     for k in range(n):
-        a = srgba[3, k]
-        keep = ok[k] & (untested | (a >= alpha_ref))
+        keep = ok[k] & (srgba[3, k] >= alpha_ref)
         ok[k] = keep
-        dr, dg, db, da = row_color[4 * k], row_color[4 * k + 1], row_color[4 * k + 2], \
-            row_color[4 * k + 3]
-        nr, ng, nb, na = blend_values(blend, srgba[0, k], srgba[1, k], srgba[2, k], a,
-                                      np.float64(dr), np.float64(dg), np.float64(db),
-                                      np.float64(da))
-        row_color[4 * k] = np.float32(nr) if keep else dr
-        row_color[4 * k + 1] = np.float32(ng) if keep else dg
-        row_color[4 * k + 2] = np.float32(nb) if keep else db
-        row_color[4 * k + 3] = np.float32(na) if keep else da
-        written += keep
+        kept += keep
+    return kept
+
+
+@inline_kernel
+def to_planes(color, p, planes, q, n):
+    """Pixels ``p..p + n − 1`` of the flat interleaved RGBA ``color`` into columns
+    ``q..q + n − 1`` of the (4, L) float32 ``planes``, a channel a row."""
+    src = color[4 * p:4 * (p + n)]          # views indexed from 0: no wraparound checks
+    r, g, b, a = planes[0, q:q + n], planes[1, q:q + n], planes[2, q:q + n], planes[3, q:q + n]
+    for k in range(n):
+        r[k] = src[4 * k]
+        g[k] = src[4 * k + 1]
+        b[k] = src[4 * k + 2]
+        a[k] = src[4 * k + 3]
+
+
+@inline_kernel
+def from_planes(planes, q, color, p, n):
+    """``to_planes`` back: columns ``q..`` of ``planes`` into pixels ``p..`` of ``color``."""
+    dst = color[4 * p:4 * (p + n)]
+    r, g, b, a = planes[0, q:q + n], planes[1, q:q + n], planes[2, q:q + n], planes[3, q:q + n]
+    for k in range(n):
+        dst[4 * k] = r[k]
+        dst[4 * k + 1] = g[k]
+        dst[4 * k + 2] = b[k]
+        dst[4 * k + 3] = a[k]
+
+
+@inline_kernel
+def band_planes(items, i0, i1, rec_box, row_min, row_max):
+    """Whether a band's colour is worth turning into planes for its records ``items[i0:i1]``:
+    (dense, c0, c1) with c0..c1 the columns they reach and dense when their boxes' area in
+    rows ``row_min..row_max`` is at least twice the band's over those columns. A triangle
+    covers about half its box, so then there are at least as many fragments to blend as
+    pixels to move, and moving a pixel costs about what blending one in place did."""
+    lo = np.int64(1) << 40
+    hi = np.int64(-1)
+    area = np.int64(0)
+    for i in range(i0, i1):
+        k = items[i]
+        c0, c1 = np.int64(rec_box[k, 0]), np.int64(rec_box[k, 1])
+        rows = min(row_max, np.int64(rec_box[k, 3])) - max(row_min, np.int64(rec_box[k, 2])) + 1
+        lo = min(lo, c0)
+        hi = max(hi, c1)
+        area += (c1 - c0 + 1) * max(rows, np.int64(0))
+    return hi >= lo and area >= 2 * (hi - lo + 1) * (row_max - row_min + 1), lo, hi
+
+
+@inline_kernel
+def finish_span(blend, n, ok, zs, srgba, depth_write, depth, p0, planes, q):
+    """The last per-fragment operations of a span's ``n`` fragments at pixels ``p0..``:
+    those still in ``ok`` (depth and alpha tests passed) write their depth ``zs`` (when
+    ``depth_write``) and blend their colour ``srgba`` (4, SPAN) float32 into the colour,
+    held as planes: columns ``q..q + n − 1`` of ``planes`` (4, L) float32 are the span's
+    pixels. The others store what is there, so the loop has no branch, and every lane is
+    straight float32 code (the interleaved RGBA itself costs shuffles a fragment: 2.7
+    against 0.7 ns blended "over")."""
+    r, g, b, a = planes[0, q:q + n], planes[1, q:q + n], planes[2, q:q + n], planes[3, q:q + n]
+    for k in range(n):
+        keep = ok[k]
+        dr, dg, db, da = r[k], g[k], b[k], a[k]
+        nr, ng, nb, na = blend_values(blend, srgba[0, k], srgba[1, k], srgba[2, k],
+                                      srgba[3, k], dr, dg, db, da)
+        r[k] = nr if keep else dr
+        g[k] = ng if keep else dg
+        b[k] = nb if keep else db
+        a[k] = na if keep else da
     if depth_write:                         # a loop of its own: no branch in the one above
+        row_depth = depth[p0:p0 + n]        # indexed from 0: no wraparound checks
         for k in range(n):
             row_depth[k] = zs[k] if ok[k] else row_depth[k]
-    return written
 
 
 @fragment_kernel
@@ -146,13 +198,14 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                  ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black, taps, tap_w,
                  trgba, srgba, zs, ok, directional, dir_lights, directional_rgba, specular,
-                 ray, shininess, whole, face_planes, lit32, spec, coef):
+                 ray, shininess, whole, face_planes, lit32, spec, coef, band_rgba, span_rgba):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
-    ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN), ``zs``
+    ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN) float32, ``zs``
     (SPAN,) float32, ``ok`` (SPAN,) bool, ``face_planes`` (N_PLANES,), ``lit32`` (3, SPAN +
     LANES) of the colour's dtype, ``spec`` (SPAN + LANES,), ``coef`` (5, 3) for unlit
-    vertex colours). ``directional``: Phong shading is the deferred directional variants'
+    vertex colours, ``band_rgba`` (4, BAND_ROWS·width) and ``span_rgba`` (4, SPAN) float32
+    for the colour as planes). ``directional``: Phong shading is the deferred directional variants'
     (``dir_lights``, ``directional_rgba``: ``shade.lambert_rows``; then, unless
     ``specular`` is SPEC_NONE, each light's Blinn-Phong term, ``shade.blinn_lights`` with
     ``shininess`` and ``whole`` and the view vectors from the pixel rays ``ray`` (4,) or
@@ -165,7 +218,10 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
     one); a span none passed is done. Then the texture is sampled over it
     (``texture.sample_span``), its fragments coloured (``span_colors``, else
     ``general_fragment`` for those that passed) and alpha tested, and their depth written
-    and colour blended in order. Returns fragments written."""
+    and colour blended in order. Blending works on the colour as planes (``finish_span``):
+    a band with many fragments for its pixels (``band_planes``) has its columns turned into
+    planes in ``band_rgba`` first and back at the end; in another, each span is, in
+    ``span_rgba``. Returns fragments written."""
     ndc_dx = 2.0 / width
     textured = tex[0] != 0
     depth_func = state[0]
@@ -177,6 +233,10 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
     unlit_colors = spans_fast and mode == UNLIT and has_colors
     written = 0
     last = -1
+    dense, b0, b1 = band_planes(items, i0, i1, rec_box, row_min, row_max)
+    if dense:
+        for r in range(row_min, row_max + 1):
+            to_planes(color, r * width + b0, band_rgba, (r - row_min) * width + b0, b1 - b0 + 1)
     for i in range(i0, i1):
         rec = items[i]
         x0, x1, x2 = np.int64(rec_fx[rec, 0]), np.int64(rec_fx[rec, 1]), np.int64(rec_fx[rec, 2])
@@ -210,7 +270,8 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
             for c0 in range(lo, hi + 1, SPAN):
                 n = min(SPAN, hi + 1 - c0)
                 p0 = r * width + c0
-                if span_depths(depth, p0, n, zrow, zx, c0 - start, depth_func, zs, ok) == 0:
+                passed = span_depths(depth, p0, n, zrow, zx, c0 - start, depth_func, zs, ok)
+                if passed == 0:
                     continue
                 if textured:
                     sample_span(texels, table, tex, planes, c0, n, ndc_dx, row_yn, width,
@@ -242,13 +303,24 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                                              trgba[3, k], adj, planes, lit, base, rgba)
                             for ch in range(4):
                                 srgba[ch, k] = rgba[ch]
-                if blend == BLEND_OVER:         # a constant mode: the loop vectorizes
-                    written += finish_span(BLEND_OVER, n, ok, zs, srgba, alpha_test,
-                                           alpha_ref, depth_write, depth, color, p0)
-                elif blend == BLEND_NONE:
-                    written += finish_span(BLEND_NONE, n, ok, zs, srgba, alpha_test,
-                                           alpha_ref, depth_write, depth, color, p0)
+                if alpha_test:
+                    passed = alpha_tested(n, ok, srgba, alpha_ref)
+                written += passed
+                if dense:
+                    target, q = band_rgba, (r - row_min) * width + c0
                 else:
-                    written += finish_span(blend, n, ok, zs, srgba, alpha_test, alpha_ref,
-                                           depth_write, depth, color, p0)
+                    target, q = span_rgba, 0
+                    to_planes(color, p0, span_rgba, 0, n)
+                if blend == BLEND_OVER:         # a constant mode: the loop vectorizes
+                    finish_span(BLEND_OVER, n, ok, zs, srgba, depth_write, depth, p0, target, q)
+                elif blend == BLEND_NONE:
+                    finish_span(BLEND_NONE, n, ok, zs, srgba, depth_write, depth, p0, target, q)
+                else:
+                    finish_span(blend, n, ok, zs, srgba, depth_write, depth, p0, target, q)
+                if not dense:
+                    from_planes(span_rgba, 0, color, p0, n)
+    if dense:
+        for r in range(row_min, row_max + 1):
+            from_planes(band_rgba, (r - row_min) * width + b0, color, r * width + b0,
+                        b1 - b0 + 1)
     return written

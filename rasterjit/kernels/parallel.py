@@ -518,7 +518,9 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
     taps = np.empty((4, SPAN), np.int64)
     tap_w = np.empty((4, SPAN))
     trgba = np.empty((4, SPAN))
-    srgba = np.zeros((4, SPAN))     # finish_span blends every lane: no garbage (denormals)
+    srgba = np.zeros((4, SPAN), np.float32)     # finish_span blends every lane: no garbage
+    band_rgba = np.empty((4, BAND_ROWS * width), np.float32)      # (denormals)
+    span_rgba = np.empty((4, SPAN), np.float32)
     zs = np.empty(SPAN, np.float32)
     ok = np.empty(SPAN, np.bool_)
     face_planes = np.empty(N_PLANES)
@@ -535,5 +537,6 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                                 lights, ambient, texels, table, tex, edges, adj, planes, lit,
                                 base, rgba, black, taps, tap_w, trgba, srgba, zs, ok,
                                 directional, dir_lights, directional_rgba, specular, ray,
-                                shininess, whole, face_planes, lit32, spec, coef)
+                                shininess, whole, face_planes, lit32, spec, coef, band_rgba,
+                                span_rgba)
     return written
