@@ -275,6 +275,30 @@ def test_layered_blending_equals_the_formula_fragment_by_fragment(mode, backgrou
     assert (pipe.depth == 1.0).all()
 
 
+def test_blended_rows_longer_than_a_span():
+    """Rows of 700 pixels (several forward spans of ``SPAN``) blended "over" once: a quad
+    filling the first band (its colour blended as planes for the whole band) and a strip
+    two rows high in the second (span by span), each pixel src·a + dst·(1 − a)."""
+    from rasterjit.kernels.texture import SPAN
+    width, height = 700, 64
+    assert width > 2 * SPAN
+    pipe = rj.Pipeline(width, height, background=(0.1, 0.2, 0.3, 1.0))
+    pipe.projection = rj.ortho(0, width, height, 0, -1, 1)
+    quads = [quad(0, width, 0, 32, 0.0), quad(3, width - 2, 40, 42, 0.0)]
+    verts = np.concatenate([v for v, _ in quads])
+    faces = np.concatenate([f + 4 * i for i, (_, f) in enumerate(quads)])
+    src = np.array([0.9, 0.5, 0.1, 0.25])
+    n = pipe.draw(rj.Mesh(verts, faces), rj.Material(diffuse=src), shading="unlit",
+                  blend="over", depth_write=False)
+    covered = np.zeros((height, width), bool)
+    covered[:32] = True
+    covered[40:42, 3:width - 2] = True
+    assert n == covered.sum()
+    expected = np.tile([0.1, 0.2, 0.3, 1.0], (height, width, 1))
+    expected[covered, :3] = src[:3] * src[3] + expected[covered, :3] * (1 - src[3])
+    assert np.abs(pipe.color - expected).max() < 1e-6
+
+
 def quad(x0, x1, y0, y1, z):
     v = np.array([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]], np.float64)
     return v, np.array([[0, 1, 2], [0, 2, 3]])

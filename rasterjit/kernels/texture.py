@@ -46,8 +46,12 @@ REPEAT, CLAMP, MIRROR = 0, 1, 2
 # |texel coordinate| limit before conversion to int64: u·W may overflow to inf for huge u
 # (far outside the texture; the texel picked there is arbitrary but always in range).
 COORD_LIMIT = 2.0 ** 62
-# texture samples per ``sample_span`` call: the size of its callers' scratch
-SPAN = 64
+# texture samples per ``sample_span`` call: the size of its callers' scratch, and the pixels
+# the forward path tests, colours and blends at a time. Each span's loops have a fixed cost
+# (set-up, alias checks); 256 against 64 (same images): the fill case blended "over" unlit
+# 76-84 -> 65-71 ms, Lambert 115 -> 79-92 ms, Blinn-Phong 241-247 -> 206-215 ms, textures
+# the same.
+SPAN = 256
 
 
 @inline_kernel
