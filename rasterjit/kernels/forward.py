@@ -11,8 +11,10 @@ only directional lights, with ``shade.blinn_lights`` for a Blinn-Phong specular:
 deferred directional kernels' values), discarded when its alpha is below the
 alpha-test reference (OpenGL 2.1 §4.1.4, glAlphaFunc(GL_GEQUAL, ref): kept when
 a >= ref), then its depth is written (when depth writes are on) and its colour blended
-(``blend.py``). Coverage uses the same edge functions and exact row spans as ``raster.py``,
-so a forward draw covers exactly the pixels a deferred one does.
+(``blend.py``, in float32 into the colour held as planes, a channel a row: the band's
+columns when its records have about as many fragments as it has pixels there, else each
+span's). Coverage uses the same edge functions and exact row spans as ``raster.py``, so a
+forward draw covers exactly the pixels a deferred one does.
 
 ``state`` (4,) int64: depth function code, depth write 0/1, blend mode, alpha test 0/1.
 """
