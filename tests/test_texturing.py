@@ -275,6 +275,36 @@ def test_layered_blending_equals_the_formula_fragment_by_fragment(mode, backgrou
     assert (pipe.depth == 1.0).all()
 
 
+@pytest.mark.parametrize("ref", [0.1, 0.3, 0.7, 0.9])
+def test_alpha_test_keeps_an_alpha_equal_to_the_reference(ref):
+    """glAlphaFunc(GL_GEQUAL, ref) keeps a fragment whose alpha is the reference itself,
+    whether the two round up or down to float32 (0.7 and 0.9 round down), and discards
+    one a little below."""
+    v, f = quad(-1, 1, -1, 1, 0.0)
+    for alpha, kept in [(ref, 256), (ref - 1e-4, 0)]:
+        pipe = rj.Pipeline(16, 16)
+        pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
+        n = pipe.draw(rj.Mesh(v, f), rj.Material(diffuse=(1, 0.5, 0.25, alpha)),
+                      shading="unlit", alpha_test=ref)
+        assert n == kept and ((pipe.depth < 1).sum() == kept), (ref, alpha)
+
+
+@pytest.mark.parametrize("mode", ["over", "premultiplied", "add"])
+def test_a_tiny_alpha_onto_nothing_keeps_its_colour(mode):
+    """A source alpha far below float32's smallest normal onto a transparent destination:
+    the result is the source (its colour, premultiplied: divided back by the tiny alpha),
+    finite, not the overflow of 1 / alpha."""
+    v, f = quad(-1, 1, -1, 1, 0.0)
+    pipe = rj.Pipeline(8, 8, background=(0, 0, 0, 0))
+    pipe.projection = rj.ortho(-1, 1, -1, 1, -1, 1)
+    src = (0.0, 0.5, 1.0, 1e-40) if mode != "premultiplied" else (0.0, 5e-41, 1e-40, 1e-40)
+    pipe.draw(rj.Mesh(v, f), rj.Material(diffuse=src), shading="unlit", blend=mode,
+              depth_write=False)
+    assert np.isfinite(pipe.color).all()
+    assert np.allclose(pipe.color[..., :3], (0.0, 0.5, 1.0), atol=0.02)
+    assert (pipe.color[..., 3] > 0).all()
+
+
 def test_blended_rows_longer_than_a_span():
     """Rows of 700 pixels (several forward spans of ``SPAN``) blended "over" once: a quad
     filling the first band (its colour blended as planes for the whole band) and a strip

@@ -52,8 +52,10 @@ def blend_values(mode, r, g, b, a, dr, dg, db, da):
         sr, sg, sb = r * a, g * a, b * a
     if mode == BLEND_ADD:
         rest = da
-    scale = ONE / alpha if alpha > ZERO else ZERO
-    return (sr + dr * rest) * scale, (sg + dg * rest) * scale, (sb + db * rest) * scale, alpha
+    if alpha > ZERO:                    # divided, not times 1 / alpha: that overflows for
+        return (sr + dr * rest) / alpha, (sg + dg * rest) / alpha, (sb + db * rest) / alpha, \
+            alpha                       # an alpha below float32's smallest normal
+    return ZERO, ZERO, ZERO, alpha
 
 
 @kernel

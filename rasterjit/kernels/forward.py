@@ -114,11 +114,13 @@ def span_colors(mode, f, c0, n, width, yn, faces, colors, has_colors, vertex_rgb
 @inline_kernel
 def alpha_tested(n, ok, srgba, alpha_ref):
     """The alpha test of a span's ``n`` fragments: those that passed the depth test
-    (``ok``) stay in ``ok`` where their alpha (``srgba`` row 3) is at least ``alpha_ref``.
-    Returns how many are left."""
+    (``ok``) stay in ``ok`` where their alpha (``srgba`` row 3, float32) is at least
+    ``alpha_ref`` rounded to float32, so an alpha that equals the reference passes
+    whichever way both rounded. Returns how many are left."""
+    ref = np.float32(alpha_ref)
     kept = 0
     for k in range(n):
-        keep = ok[k] & (srgba[3, k] >= alpha_ref)
+        keep = ok[k] & (srgba[3, k] >= ref)
         ok[k] = keep
         kept += keep
     return kept
