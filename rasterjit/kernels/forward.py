@@ -30,7 +30,7 @@ SPEC_NONE, SPEC_RAYS, SPEC_EYE = 0, 1, 2    # a directional draw's specular: non
                                             # view vectors from the pixel rays / positions
 from .texture import SPAN, sample_span
 from .interp import HALF, SUBPIXEL
-from .raster import TINY_COLUMNS, depth_passes, edge_coefficients, span_bound
+from .raster import TINY_COLUMNS, band_columns, depth_passes, edge_coefficients, span_bound
 
 
 @inline_kernel
@@ -158,16 +158,12 @@ def band_planes(items, i0, i1, rec_box, row_min, row_max):
     rows ``row_min..row_max`` is at least twice the band's over those columns. A triangle
     covers about half its box, so then there are at least as many fragments to blend as
     pixels to move, and moving a pixel costs about what blending one in place did."""
-    lo = np.int64(1) << 40
-    hi = np.int64(-1)
+    lo, hi = band_columns(items, i0, i1, rec_box)
     area = np.int64(0)
     for i in range(i0, i1):
         k = items[i]
-        c0, c1 = np.int64(rec_box[k, 0]), np.int64(rec_box[k, 1])
         rows = min(row_max, np.int64(rec_box[k, 3])) - max(row_min, np.int64(rec_box[k, 2])) + 1
-        lo = min(lo, c0)
-        hi = max(hi, c1)
-        area += (c1 - c0 + 1) * max(rows, np.int64(0))
+        area += (np.int64(rec_box[k, 1]) - rec_box[k, 0] + 1) * max(rows, np.int64(0))
     return hi >= lo and area >= 2 * (hi - lo + 1) * (row_max - row_min + 1), lo, hi
 
 
