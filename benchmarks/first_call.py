@@ -39,6 +39,14 @@ CALLS = {
     "Pipeline.draw (unlit)": "p = rj.Pipeline(64, 48); p.draw(rj.shapes.sphere(), shading='unlit')",
     "Pipeline.draw (phong)": "p = rj.Pipeline(64, 48); p.lights = [rj.DirectionalLight()]; "
                              "p.draw(rj.shapes.sphere(), shading='phong')",
+    "Pipeline.draw (unlit, blended)": "p = rj.Pipeline(64, 48); p.draw(rj.shapes.sphere(), "
+                                      "rj.Material(diffuse=(1, 1, 1, 0.5)), shading='unlit', "
+                                      "blend='over')",
+    "Pipeline.draw (phong, blended)": "p = rj.Pipeline(64, 48); "
+                                      "p.lights = [rj.DirectionalLight()]; "
+                                      "p.draw(rj.shapes.sphere(), "
+                                      "rj.Material(diffuse=(1, 1, 1, 0.5)), "
+                                      "shading='phong', blend='over')",
     "frame: 100k sphere": "p = rj.Pipeline(1920, 1080); p.view = rj.look_at((0, 0, 3), (0, 0, 0), "
                           "(0, 1, 0)); p.projection = rj.perspective(40, 1920 / 1080, 0.5, 10); "
                           "p.lights = [rj.DirectionalLight()]; "
@@ -86,7 +94,7 @@ def main():
             warm_import, warm = run(call, cache)
         rows.append({"function": name, "cold_s": cold, "warm_s": warm,
                      "import_cold_s": cold_import, "import_warm_s": warm_import})
-        print(f"{name:22s} cold {cold * 1e3:8.1f} ms   warm {warm * 1e3:7.1f} ms   "
+        print(f"{name:30s} cold {cold * 1e3:8.1f} ms   warm {warm * 1e3:7.1f} ms   "
               f"(import {warm_import * 1e3:.0f} ms; with it {(warm_import + warm) * 1e3:.0f} ms)",
               flush=True)
     scipy = subprocess.run([sys.executable, "-c", SCIPY_PROGRAM], capture_output=True,

@@ -685,16 +685,26 @@ class _DrawState:
         self.alpha_ref = 0.0 if alpha_ref is None else float(alpha_ref)
 
     def forward_stage(self):
+        """Blend or alpha test the draw fragment by fragment (``forward.forward_band``). Its
+        way of colouring is chosen here, by which of the texels, the per-vertex L and R and
+        the directional light table are passed as None, so each way compiles only its code:
+        the directional way (LAMBERT, BLINN), span colours (untextured unlit, flat,
+        Gouraud), else the general fragment path."""
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         ray, eye = self.specular_view()
         specular = SPEC_NONE if self.variant != BLINN else SPEC_RAYS if eye is None else SPEC_EYE
+        textured = self.tex[0] != 0
+        directional = self.variant in (LAMBERT, BLINN)
+        general = textured or (self.mode == PHONG and not directional)
         return self.run(
             parallel.forward_stage, self.items, self.band_start, *self.records,
             self.pipe.depth.reshape(-1), self.pipe.color.reshape(-1), self.width, self.height,
             self.state, self.alpha_ref, self.mode, self.mesh.faces, self.clip, self.eye, normals,
-            self.colors, self.mesh.colors is not None, self.vertex_rgba, self.vertex_rest,
-            self.uvs, self.material, self.lights, self.light_model, self.texels, self.table,
-            self.tex, self.variant in (LAMBERT, BLINN), self.dir_lights, self.rgba, specular,
+            self.colors, self.mesh.colors is not None,
+            None if directional else self.vertex_rgba, self.vertex_rest if general else None,
+            self.uvs, self.material, self.lights, self.light_model,
+            self.texels if textured else None, self.table, self.tex,
+            self.dir_lights if directional else None, self.rgba, specular,
             np.zeros(4) if ray is None else ray, self.material[10], self.whole_shininess)
 
     def specular_view(self):

@@ -456,6 +456,43 @@ def test_untextured_forward_path_equals_deferred_path_for_opaque_draws(shading):
             assert np.array_equal(pipe.color, deferred[0]), (shading, state)
 
 
+@pytest.mark.parametrize("case, way", [
+    ("unlit", "span colours"), ("flat", "span colours"), ("gouraud", "span colours"),
+    ("phong, directional light", "directional"), ("phong, Blinn-Phong", "directional"),
+    ("phong, point light", "general"), ("unlit, textured", "general, textured"),
+    ("phong, directional light, textured", "general, textured")])
+def test_a_forward_draw_passes_only_its_ways_arguments(monkeypatch, case, way):
+    """The forward stage's way of colouring is picked by which of its arguments are None
+    (``forward.forward_band``): Numba then compiles only that way's code. A way handed an
+    argument it does not need compiles the others' code too (all of it: 72–128 s with an
+    empty cache, against 30–45 s for one way)."""
+    from rasterjit.kernels import parallel
+    names = ("vertex_rgba", "vertex_rest", "texels", "dir_lights")
+    args = parallel.forward_stage.py_func.__code__.co_varnames
+    index = [args.index(name) for name in names]
+    seen = []
+    real = parallel.forward_stage
+
+    def recording(*given):
+        seen.append(tuple(given[i] is not None for i in index))
+        return real(*given)
+
+    monkeypatch.setattr(parallel, "forward_stage", recording)
+    pipe = lit_pipe(48, 48)
+    if "directional" in case or "Blinn" in case:
+        pipe.lights = [rj.AmbientLight(0.2), rj.DirectionalLight((-1, -0.5, -1))]
+    material = rj.Material(diffuse=(0.9, 0.6, 0.3, 0.5), specular=0.4 if "Blinn" in case else 0,
+                           texture=rj.Texture(checker(8, 2)) if "textured" in case else None)
+    pipe.draw(rj.shapes.sphere(segments=16, rings=8), material, shading=case.split(",")[0],
+              blend="over")
+    expected = {"span colours": (True, False, False, False),
+                "directional": (False, False, False, True),
+                "general": (True, True, False, False),
+                "general, textured": (True, True, True, False)}[way]
+    assert seen and all(s == expected for s in seen), (dict(zip(names, seen[0])), way)
+    assert (pipe.color != pipe.color[0, 0]).any()   # it drew
+
+
 def test_forward_output_is_identical_with_one_and_two_threads():
     import numba
     sphere = rj.shapes.sphere(segments=48, rings=24)

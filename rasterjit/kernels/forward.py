@@ -23,7 +23,7 @@ import numpy as np
 from .._jit import fragment_kernel, inline_kernel
 from .blend import BLEND_NONE, BLEND_OVER, blend_values
 from .fragment import general_face_setup, general_fragment
-from .shade import (FLAT, GOURAUD, PHONG, UNLIT, blinn_lights, color_planes_row,
+from .shade import (FLAT, GOURAUD, UNLIT, blinn_lights, color_planes_row,
                     lambert_rows, plane_rgba, run_planes, weighted_planes)
 
 SPEC_NONE, SPEC_RAYS, SPEC_EYE = 0, 1, 2    # a directional draw's specular: none, or its
@@ -197,40 +197,48 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                  depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                  normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
                  ambient, texels, table, tex, e, adj, planes, lit, base, rgba, black, taps, tap_w,
-                 trgba, srgba, zs, ok, directional, dir_lights, directional_rgba, specular,
+                 trgba, srgba, zs, ok, dir_lights, directional_rgba, specular,
                  ray, shininess, whole, face_planes, lit32, spec, coef, band_rgba, span_rgba):
     """Draw records ``items[i0:i1]`` into rows ``row_min..row_max`` of the flat ``depth``
     (float32) and ``color`` (float32 RGBA) buffers. ``e`` (9,) int64 and the rest after
-    ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN) float32, ``zs``
-    (SPAN,) float32, ``ok`` (SPAN,) bool, ``face_planes`` (N_PLANES,), ``lit32`` (3, SPAN +
-    LANES) of the colour's dtype, ``spec`` (SPAN + LANES,), ``coef`` (5, 3) for unlit
-    vertex colours, ``band_rgba`` (4, BAND_ROWS·width) and ``span_rgba`` (4, SPAN) float32
-    for the colour as planes). ``directional``: Phong shading is the deferred directional variants'
-    (``dir_lights``, ``directional_rgba``: ``shade.lambert_rows``; then, unless
-    ``specular`` is SPEC_NONE, each light's Blinn-Phong term, ``shade.blinn_lights`` with
-    ``shininess`` and ``whole`` and the view vectors from the pixel rays ``ray`` (4,) or
-    the eye-space positions ``eye``: the same values as an opaque draw), else
-    ``general_fragment``'s. Both specular versions are in this one compiled kernel (the
-    None arguments at the two calls are pruned there): an argument None or not would
-    compile the whole of it again per version. A row's covered run goes in spans of
-    ``SPAN`` pixels: the span's fragments are depth tested first (``span_depths``: a triangle's own
-    fragments never overlap, so testing them before writing any is the same as one by
-    one); a span none passed is done. Then the texture is sampled over it
-    (``texture.sample_span``), its fragments coloured (``span_colors``, else
-    ``general_fragment`` for those that passed) and alpha tested, and their depth written
-    and colour blended in order. Blending works on the colour as planes (``finish_span``):
-    a band with many fragments for its pixels (``band_planes``) has its columns turned into
-    planes in ``band_rgba`` first and back at the end; in another, each span is, in
-    ``span_rgba``. Returns fragments written."""
+    ``tex`` are scratch (see ``fragment.shade_rows_general``; ``srgba`` (4, SPAN) float32,
+    ``zs`` (SPAN,) float32, ``ok`` (SPAN,) bool, ``face_planes`` (N_PLANES,), ``lit32``
+    (3, SPAN + LANES) of the colour's dtype, ``spec`` (SPAN + LANES,), ``coef`` (5, 3) for
+    unlit vertex colours, ``band_rgba`` (4, BAND_ROWS·width) and ``span_rgba`` (4, SPAN)
+    float32 for the colour as planes).
+
+    The way fragments are coloured is chosen by which arguments are None, so that Numba
+    prunes the other ways' code before typing it and a draw compiles only what its way
+    needs (all of it took 72–128 s with an empty cache; one way takes a third to a half):
+    - ``texels`` None: untextured, nothing sampled; else ``texture.sample_span`` over each
+      span first.
+    - ``vertex_rest`` not None (Gouraud's per-vertex R; the general way):
+      ``general_fragment`` for each fragment that passed.
+    - else ``dir_lights`` not None (the directional way, Phong with only directional lights
+      untextured; ``vertex_rgba`` is None there): the deferred directional variants' values
+      (``dir_lights``, ``directional_rgba``: ``shade.lambert_rows``; then, unless
+      ``specular`` is SPEC_NONE, each light's Blinn-Phong term, ``shade.blinn_lights`` with
+      ``shininess`` and ``whole`` and the view vectors from the pixel rays ``ray`` (4,) or
+      the eye-space positions ``eye``: the same values as an opaque draw). Both specular
+      versions are in this one compiled way (the None arguments at the two calls are
+      pruned there).
+    - else (untextured unlit, flat and Gouraud; ``vertex_rgba``, Gouraud's per-vertex L,
+      not None) ``span_colors``.
+
+    A row's covered run goes in spans of ``SPAN`` pixels: the span's fragments are depth
+    tested first (``span_depths``: a triangle's own fragments never overlap, so testing them
+    before writing any is the same as one by one); a span none passed is done. Then its
+    fragments are coloured and alpha tested, and their depth written and colour blended in
+    order. Blending works on the colour as planes (``finish_span``): a band with many
+    fragments for its pixels (``band_planes``) has its columns turned into planes in
+    ``band_rgba`` first and back at the end; in another, each span is, in ``span_rgba``.
+    Returns fragments written."""
     ndc_dx = 2.0 / width
-    textured = tex[0] != 0
     depth_func = state[0]
     depth_write = state[1] != 0
     blend = state[2]
     alpha_test = state[3] != 0
-    spans_fast = not textured and mode != PHONG
-    directional = directional and mode == PHONG and not textured
-    unlit_colors = spans_fast and mode == UNLIT and has_colors
+    unlit_colors = mode == UNLIT and has_colors     # read on span_colors' way only
     written = 0
     last = -1
     dense, b0, b1 = band_planes(items, i0, i1, rec_box, row_min, row_max)
@@ -249,11 +257,12 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
             last = face
             general_face_setup(mode, face, faces, clip, eye, colors, has_colors, uvs, material,
                                lights, ambient, tex, adj, planes, lit, base, black)
-            if directional and specular == SPEC_EYE:    # with the positions' planes
-                run_planes(faces, clip, normals, eye, face, face_planes)
-            elif directional:
-                run_planes(faces, clip, normals, None, face, face_planes)
-            if unlit_colors:                    # the weights are general_face_setup's
+            if dir_lights is not None:
+                if specular == SPEC_EYE:        # with the positions' planes
+                    run_planes(faces, clip, normals, eye, face, face_planes)
+                else:
+                    run_planes(faces, clip, normals, None, face, face_planes)
+            elif vertex_rest is None and unlit_colors:  # the weights are general_face_setup's
                 weighted_planes(adj, colors, colors.shape[1], faces[face, 0], faces[face, 1],
                                 faces[face, 2], coef)
         za, zx, zy = rec_z[rec, 0], rec_z[rec, 1], rec_z[rec, 2]
@@ -273,13 +282,20 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                 passed = span_depths(depth, p0, n, zrow, zx, c0 - start, depth_func, zs, ok)
                 if passed == 0:
                     continue
-                if textured:
+                if texels is not None:
                     sample_span(texels, table, tex, planes, c0, n, ndc_dx, row_yn, width,
                                 height, taps, tap_w, trgba)
-                if spans_fast:
-                    span_colors(mode, face, c0, n, width, row_yn, faces, colors, has_colors,
-                                vertex_rgba, material, adj, lit, coef, srgba)
-                elif directional:
+                if vertex_rest is not None:
+                    for k in range(n):
+                        if ok[k]:
+                            general_fragment(mode, face, c0 + k, r, width, height, faces, eye,
+                                             normals, colors, has_colors, vertex_rgba,
+                                             vertex_rest, material, lights, ambient, tex,
+                                             trgba[0, k], trgba[1, k], trgba[2, k],
+                                             trgba[3, k], adj, planes, lit, base, rgba)
+                            for ch in range(4):
+                                srgba[ch, k] = rgba[ch]
+                elif dir_lights is not None:
                     lambert_rows(lit32, c0, c0 + n, ndc_dx, row_yn, face_planes, dir_lights,
                                  directional_rgba)
                     if specular == SPEC_RAYS:
@@ -293,16 +309,9 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
                         srgba[1, k] = lit32[1, k]
                         srgba[2, k] = lit32[2, k]
                         srgba[3, k] = directional_rgba[3]
-                else:
-                    for k in range(n):
-                        if ok[k]:
-                            general_fragment(mode, face, c0 + k, r, width, height, faces, eye,
-                                             normals, colors, has_colors, vertex_rgba,
-                                             vertex_rest, material, lights, ambient, tex,
-                                             trgba[0, k], trgba[1, k], trgba[2, k],
-                                             trgba[3, k], adj, planes, lit, base, rgba)
-                            for ch in range(4):
-                                srgba[ch, k] = rgba[ch]
+                elif vertex_rgba is not None:
+                    span_colors(mode, face, c0, n, width, row_yn, faces, colors, has_colors,
+                                vertex_rgba, material, adj, lit, coef, srgba)
                 if alpha_test:
                     passed = alpha_tested(n, ok, srgba, alpha_ref)
                 written += passed

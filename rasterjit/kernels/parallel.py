@@ -502,10 +502,11 @@ def shade_general_stage(t, n_workers, ids, spans, width, height, mode, faces, cl
 def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec_z, rec_box,
                   depth, color, width, height, state, alpha_ref, mode, faces, clip, eye,
                   normals, colors, has_colors, vertex_rgba, vertex_rest, uvs, material, lights,
-                  ambient, texels, table, tex, directional, dir_lights, directional_rgba,
-                  specular, ray, shininess, whole):
+                  ambient, texels, table, tex, dir_lights, directional_rgba, specular, ray,
+                  shininess, whole):
     """Forward rendering (blending, alpha test), each band's records in submission order;
-    returns the fragments written."""
+    returns the fragments written. ``texels``, ``vertex_rest`` and ``dir_lights`` may be
+    None: that chooses ``forward_band``'s way of colouring, and what is compiled."""
     n_bands = band_start.shape[0] - 1
     written = 0
     edges = np.empty(9, np.int64)
@@ -536,7 +537,6 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                                 colors, has_colors, vertex_rgba, vertex_rest, uvs, material,
                                 lights, ambient, texels, table, tex, edges, adj, planes, lit,
                                 base, rgba, black, taps, tap_w, trgba, srgba, zs, ok,
-                                directional, dir_lights, directional_rgba, specular, ray,
-                                shininess, whole, face_planes, lit32, spec, coef, band_rgba,
-                                span_rgba)
+                                dir_lights, directional_rgba, specular, ray, shininess, whole,
+                                face_planes, lit32, spec, coef, band_rgba, span_rgba)
     return written
