@@ -260,9 +260,6 @@ def setup_faces(faces, f0, f1, base, clip, screen, win_z, guard, width, height, 
             lanes_i[Y1 + j] = screen[i1, 1]
             lanes_i[X2 + j] = screen[i2, 0]
             lanes_i[Y2 + j] = screen[i2, 1]
-            lanes_f[Z0 + j] = win_z[i0]
-            lanes_f[Z1 + j] = win_z[i1]
-            lanes_f[Z2 + j] = win_z[i2]
             c0 = screen[i0, 2]
             c1 = screen[i1, 2]
             c2 = screen[i2, 2]
@@ -294,10 +291,15 @@ def setup_faces(faces, f0, f1, base, clip, screen, win_z, guard, width, height, 
                 for row in range(X0, Y2 + 1, SETUP_LANES):
                     lanes_i[row + e] = lanes_i[row + j]
                 lanes_i[CODES + e] = lanes_i[CODES + j]
-                for row in range(Z0, Z2 + 1, SETUP_LANES):
-                    lanes_f[row + e] = lanes_f[row + j]
         else:                    # most go on: all are set up where they are (the setup
             n_box = n            # rejects the others again)
+        # their depths only now: most faces of a mesh of many triangles a pixel end at the
+        # box, and need not read them
+        for e in range(n_box):
+            face = g + (lanes_i[ORDER + e] if moved else e)
+            lanes_f[Z0 + e] = win_z[np.uint64(faces[face, 0])]
+            lanes_f[Z1 + e] = win_z[np.uint64(faces[face, 1])]
+            lanes_f[Z2 + e] = win_z[np.uint64(faces[face, 2])]
         setup_lanes(lanes_i, lanes_f, n_box, width, height, cull_back, cull_front, flip)
         # the lanes that take a slot, in order (branch-free): kept triangles and faces to
         # clip; the others cost nothing more
