@@ -694,7 +694,7 @@ class _DrawState:
         ray, eye = self.specular_view()
         specular = SPEC_NONE if self.variant != BLINN else SPEC_RAYS if eye is None else SPEC_EYE
         textured = self.tex[0] != 0
-        directional = self.variant in (LAMBERT, BLINN)
+        directional = self.variant in (LAMBERT, BLINN) and not textured
         general = textured or (self.mode == PHONG and not directional)
         return self.run(
             parallel.forward_stage, self.items, self.band_start, *self.records,

@@ -208,8 +208,9 @@ def forward_band(row_min, row_max, items, i0, i1, rec_face, rec_fx, rec_fy, rec_
     float32 for the colour as planes).
 
     The way fragments are coloured is chosen by which arguments are None, so that Numba
-    prunes the other ways' code before typing it and a draw compiles only what its way
-    needs (all of it took 72–128 s with an empty cache; one way takes a third to a half):
+    prunes the other ways' code before typing it and a draw compiles little more than its
+    way needs (all of it took 72–128 s with an empty cache; one way takes a third to a half;
+    the general way also compiles ``span_colors``, which no None argument of it excludes):
     - ``texels`` None: untextured, nothing sampled; else ``texture.sample_span`` over each
       span first.
     - ``vertex_rest`` not None (Gouraud's per-vertex R; the general way):

@@ -505,8 +505,9 @@ def forward_stage(t, n_workers, items, band_start, rec_face, rec_fx, rec_fy, rec
                   ambient, texels, table, tex, dir_lights, directional_rgba, specular, ray,
                   shininess, whole):
     """Forward rendering (blending, alpha test), each band's records in submission order;
-    returns the fragments written. ``texels``, ``vertex_rest`` and ``dir_lights`` may be
-    None: that chooses ``forward_band``'s way of colouring, and what is compiled."""
+    returns the fragments written. ``texels``, ``vertex_rgba``, ``vertex_rest`` and
+    ``dir_lights`` may be None: that chooses ``forward_band``'s way of colouring, and what
+    is compiled."""
     n_bands = band_start.shape[0] - 1
     written = 0
     edges = np.empty(9, np.int64)
