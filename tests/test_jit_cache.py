@@ -17,14 +17,14 @@ def run(code, cache_dir):
 
 
 def test_stale_stamp_drops_the_kernels_numba_cached_under_numba_cache_dir(tmp_path):
-    # compile and cache one small kernel, then list where Numba put its files
+    # compile and cache one small kernel (a line's: a second, where a pipeline draw
+    # compiles for 20), then list where Numba put its files
     listing = run("""
         import glob, os
         import numpy as np
         import rasterjit as rj
         from rasterjit import _jit
-        rj.Pipeline(8, 8).draw(rj.Mesh([[-1, -1, 0], [1, -1, 0], [0, 1, 0]], [[0, 1, 2]]),
-                               shading="unlit")
+        rj.draw.line(0, 0, 5, 3)
         for d in _jit._cache_dirs():
             for f in glob.glob(os.path.join(d, "*.nbi")):
                 print(f)
