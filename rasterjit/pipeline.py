@@ -687,9 +687,9 @@ class _DrawState:
     def forward_stage(self):
         """Blend or alpha test the draw fragment by fragment (``forward.forward_band``). Its
         way of colouring is chosen here, by which of the texels, the per-vertex L and R and
-        the directional light table are passed as None, so each way compiles only its code:
-        the directional way (LAMBERT, BLINN), span colours (untextured unlit, flat,
-        Gouraud), else the general fragment path."""
+        the directional light table are passed as None, so a way compiles little of the
+        others' code: the directional way (LAMBERT, BLINN, untextured), span colours
+        (untextured unlit, flat, Gouraud), else the general fragment path."""
         normals = self.eye_normals if self.mode == PHONG else np.zeros((0, 3), np.float32)
         ray, eye = self.specular_view()
         specular = SPEC_NONE if self.variant != BLINN else SPEC_RAYS if eye is None else SPEC_EYE
