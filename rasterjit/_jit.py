@@ -102,7 +102,10 @@ def drop_stale_cache():
             pass
         try:
             for cached in glob.glob(os.path.join(folder, "*.nb[ic]")):
-                os.remove(cached)
+                try:
+                    os.remove(cached)
+                except FileNotFoundError:   # removed first by another process (a test worker)
+                    pass
             os.makedirs(folder, exist_ok=True)
             with open(stamp_path, "w") as f:
                 f.write(stamp)

@@ -11,11 +11,17 @@ once per texture, in NumPy), nor how shading combines the colour with lighting (
 one sampler, an ``inline_kernel`` helper returning an (r, g, b, a) tuple of float64 for
 every filter; ``sample_span`` samples a span of pixels of one row of a triangle with the
 same results, for the shading loops (its in-range offsets and weights vectorize);
-``sample_many`` is a batch driver for tests and benchmarks. Its cost is kept down by (measured, see
-benchmarks/RESULTS.md): no per-filter branches around inlined array arguments (each such
-branch made Numba keep atomic reference-count updates of the arrays, per sample),
-unsigned texel offsets (no negative-index wraparound per read), and wrap arithmetic only
-for indices outside the level.
+``sample_many`` is a batch driver for ``Texture.sample``, tests and benchmarks. Its cost is
+kept down by (measured, see benchmarks/RESULTS.md): no per-filter branches around inlined
+array arguments (each such branch made Numba keep atomic reference-count updates of the
+arrays, per sample), unsigned texel offsets (no negative-index wraparound per read), and
+wrap arithmetic only for indices outside the level.
+
+Compile time: the helpers of scalars only are plain kernels, compiled once and inlined by
+LLVM, except the wrap helpers and ``bilinear_taps``, which LLVM left as calls (one a tap)
+and so are ``inline_kernel``s. Numba types an inlined helper again at each call site, with
+its own inlined helpers: ``sample_many`` compiled in 17 s with every helper inlined, 4-7 s
+so (same machine code speed; the first textured draw 47 -> 27 s, cold).
 
 Packed layout (``Texture.packed()``):
 
@@ -83,7 +89,7 @@ def wrap_pair(i, n, mode):
     return i0, wrap_index(i + 1, n, mode)
 
 
-@inline_kernel
+@kernel
 def floor_mod(i, n):
     """``i mod n`` (n > 0, result in 0..n−1) without a 64-bit integer division in the
     common case: the quotient is estimated in floating point and corrected by one step,
@@ -101,13 +107,13 @@ def floor_mod(i, n):
     return r
 
 
-@inline_kernel
+@kernel
 def texel_coord(x):
     """A texel-space coordinate limited to ±COORD_LIMIT: finite, and its floor fits int64."""
     return min(max(x, -COORD_LIMIT), COORD_LIMIT)
 
 
-@inline_kernel
+@kernel
 def finite_or_zero(u, v):
     """(u, v, 1.0) for a finite uv, else (0.0, 0.0, 0.0): the samplers then read a valid
     texel and scale it by the last value, so a non-finite uv samples as (0, 0, 0, 0)."""
@@ -116,7 +122,7 @@ def finite_or_zero(u, v):
     return 0.0, 0.0, 0.0
 
 
-@inline_kernel
+@kernel
 def level_coords(w, h, u, v, nearest):
     """(i, j, α, β) of a finite (u, v) in a level of ``w`` x ``h`` texels: bilinear's first
     tap i = floor(u·W − ½) and its weight α = frac(u·W − ½) (v likewise), or for
@@ -132,7 +138,7 @@ def level_coords(w, h, u, v, nearest):
     return np.int64(xf), np.int64(yf), alpha, beta
 
 
-@inline_kernel
+@kernel
 def tap_set(offset, h, stride, i0, i1, j0, j1, keep, alpha, beta):
     """The four texel offsets (into the packed ``texels``) of columns ``i0, i1`` and rows
     ``j0, j1`` (in range, counted from the bottom) of the level at ``offset``, and their
@@ -192,7 +198,7 @@ def gather(texels, o00, o10, o01, o11, w00, w10, w01, w11):
                       texel_at(texels, o11), w00, w10, w01, w11)
 
 
-@inline_kernel
+@kernel
 def mip_levels(lod, last):
     """(d1, d2, f) of GL_LINEAR_MIPMAP_LINEAR (OpenGL 2.1 §3.8.8) for λ = ``lod`` and last
     level ``last``: λ <= 0 (or NaN) is magnification, (0, 0, 0); λ >= last gives
@@ -205,7 +211,7 @@ def mip_levels(lod, last):
     return np.int64(d), np.int64(d) + 1, lod - d
 
 
-@inline_kernel
+@kernel
 def filter_levels(filter, lod, last):
     """:func:`mip_levels` for TRILINEAR, (0, 0, 0) for the filters that read level 0."""
     if filter == TRILINEAR:
@@ -226,7 +232,10 @@ def sample(texels, table, filter, wrap_u, wrap_v, u, v, lod):
     last use of ``texels`` after the one branch: Numba keeps the reference-count updates
     of an inlined array argument whose last use sits in a branch (or after an
     out-of-line call), two atomic updates per sample, contended when threads share the
-    texture. Keep every helper called here an ``inline_kernel`` for the same reason.
+    texture. So the helpers that take arrays are ``inline_kernel``s; those of scalars only
+    are plain kernels, which LLVM inlines after Numba has pruned the reference counts: a
+    kernel with reference counting that calls them keeps its updates, so the callers are
+    ``fragment_kernel``s (``sample_many`` took 2x the time as a plain kernel).
     """
     u, v, keep = finite_or_zero(u, v)
     d1, d2, f = filter_levels(filter, lod, table.shape[0] - 1)
@@ -250,7 +259,7 @@ def sample(texels, table, filter, wrap_u, wrap_v, u, v, lod):
     return r, g, b, a
 
 
-@inline_kernel
+@kernel
 def lod_from_derivatives(dudx, dvdx, dudy, dvdy, width, height):
     """Level of detail λ = log2 ρ (OpenGL 2.1 §3.8.8, without LOD bias or clamps).
 
@@ -280,7 +289,7 @@ def layout_ok(texels, table):
     return True
 
 
-@kernel
+@fragment_kernel
 def sample_many(texels, table, filter, wrap_u, wrap_v, uv, lod, out):
     """Sample the packed texture at ``uv`` (N, 2) float64 into ``out`` (N, 4) float32.
 
@@ -299,7 +308,7 @@ def sample_many(texels, table, filter, wrap_u, wrap_v, uv, lod, out):
     return n
 
 
-@inline_kernel
+@kernel
 def lod_at(filter, ux, uy, vx, vy, sx_, sy_, u, v, inv, width, height, w0, h0):
     """λ at a pixel for TRILINEAR (0.0 for the other filters, which do not read it): the
     closed-form screen derivatives of u = U·p / S·p, ∂u/∂x = (U_x − u·S_x) / S, times
@@ -322,7 +331,7 @@ def plane_row(planes, yn):
             planes[1, 2], planes[2, 0], planes[2, 1] * yn, planes[2, 2])
 
 
-@inline_kernel
+@kernel
 def row_uv(ux, uy, u1, vx, vy, v1, sx, sy, s1, xn):
     """(u, v, 1 / S) at NDC x ``xn`` of a row's planes (:func:`plane_row`):
     u = U·(xn, yn, 1) / S·(xn, yn, 1), the perspective-correct interpolation
