@@ -19,9 +19,10 @@ wrap arithmetic only for indices outside the level.
 
 Compile time: the helpers of scalars only are plain kernels, compiled once and inlined by
 LLVM, except the wrap helpers and ``bilinear_taps``, which LLVM left as calls (one a tap)
-and so are ``inline_kernel``s. Numba types an inlined helper again at each call site, with
-its own inlined helpers: ``sample_many`` compiled in 17 s with every helper inlined, 4-7 s
-so (same machine code speed; the first textured draw 47 -> 27 s, cold).
+and so are ``inline_kernel``s, as is ``weigh_taps`` (the texel tuples of ``sample_span``'s
+loop; not tried). Numba types an inlined helper again at each call site, with its own
+inlined helpers: ``sample_many`` compiled in 17 s with every helper inlined, 5-7 s so (the
+same speed; the first textured draw 47 -> 27 s, cold).
 
 Packed layout (``Texture.packed()``):
 
@@ -235,7 +236,7 @@ def sample(texels, table, filter, wrap_u, wrap_v, u, v, lod):
     texture. So the helpers that take arrays are ``inline_kernel``s; those of scalars only
     are plain kernels, which LLVM inlines after Numba has pruned the reference counts: a
     kernel with reference counting that calls them keeps its updates, so the callers are
-    ``fragment_kernel``s (``sample_many`` took 2x the time as a plain kernel).
+    ``fragment_kernel``s (``sample_many`` took 1.3-1.6x the time as a plain kernel).
     """
     u, v, keep = finite_or_zero(u, v)
     d1, d2, f = filter_levels(filter, lod, table.shape[0] - 1)
