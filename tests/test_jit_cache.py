@@ -1,5 +1,7 @@
 """The kernel cache is dropped when any kernel source changes (``_jit.drop_stale_cache``),
-wherever Numba keeps it: beside the kernels or under ``NUMBA_CACHE_DIR``."""
+wherever Numba keeps it: beside the kernels or under ``NUMBA_CACHE_DIR``; test workers
+saving one kernel at once keep it sound (``conftest.lock_numba_cache_saves``); ``prefetch``
+is a hint only."""
 import json
 import os
 import subprocess
